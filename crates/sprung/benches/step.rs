@@ -1,0 +1,66 @@
+//! Criterion benches: a cloth step for every integrator, in f32 and f64, and the fixed-step
+//! loop overhead on a tiny scene. Run with `cargo bench -p sprung`.
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use sprung::forces::Gravity;
+use sprung::{ClothDesc, IntegratorKind, ModelBuilder, Real, SpringParams, World};
+
+fn cloth<R: Real>(n: usize, kind: IntegratorKind) -> World<R> {
+    let mut b = ModelBuilder::new();
+    b.cloth(&ClothDesc {
+        name: "cloth".into(),
+        origin: [0.0, 0.0, 0.0],
+        u: [1.0, 0.0, 0.0],
+        v: [0.0, 0.0, 1.0],
+        width: n,
+        height: n,
+        spacing: 0.01,
+        particle_mass: 0.001,
+        radius: 0.0,
+        structural: SpringParams::new(50.0, 0.01),
+        shear: Some(SpringParams::new(20.0, 0.005)),
+        bending: Some(SpringParams::new(5.0, 0.0)),
+        pins: vec![(0, 0), (n - 1, 0)],
+    })
+    .expect("valid cloth");
+    let (model, state) = b.finalize::<R>().expect("valid model");
+    let mut w = World::new(model, state, kind, 1.0 / 600.0).expect("valid world");
+    w.add_force(Box::new(Gravity::earth()));
+    w.set_energy_tracking(false);
+    w
+}
+
+fn integrators(c: &mut Criterion) {
+    let mut g = c.benchmark_group("cloth_64x64_step");
+    let n = 64;
+    for kind in IntegratorKind::ALL {
+        let mut w32 = cloth::<f32>(n, kind);
+        g.throughput(Throughput::Elements(w32.model().springs.len() as u64));
+        g.bench_function(BenchmarkId::new(kind.name(), "f32"), |b| b.iter(|| w32.step().expect("stable")));
+        let mut w64 = cloth::<f64>(n, kind);
+        g.bench_function(BenchmarkId::new(kind.name(), "f64"), |b| b.iter(|| w64.step().expect("stable")));
+    }
+    g.finish();
+}
+
+fn sizes(c: &mut Criterion) {
+    let mut g = c.benchmark_group("cloth_step_symplectic_euler_f32");
+    g.sample_size(10);
+    for n in [64usize, 256] {
+        let mut w = cloth::<f32>(n, IntegratorKind::SymplecticEuler);
+        g.throughput(Throughput::Elements(w.model().springs.len() as u64));
+        g.bench_function(BenchmarkId::from_parameter(n), |b| b.iter(|| w.step().expect("stable")));
+    }
+    g.finish();
+}
+
+fn fixed_step_loop(c: &mut Criterion) {
+    let mut w = cloth::<f32>(2, IntegratorKind::SymplecticEuler);
+    let mut lp = sprung::FixedStepLoop::new(1.0 / 600.0, 8).expect("valid loop");
+    c.bench_function("fixed_step_loop_tiny_frame", |b| {
+        b.iter(|| w.advance_frame(&mut lp, 1.0 / 60.0).expect("stable"))
+    });
+}
+
+criterion_group!(benches, integrators, sizes, fixed_step_loop);
+criterion_main!(benches);

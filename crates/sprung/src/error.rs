@@ -1,0 +1,91 @@
+//! Errors of the engine: what is wrong, and what is allowed.
+
+/// An error building a model or driving a world.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum Error {
+    /// A parameter is outside its allowed range.
+    #[error("{what}: {message}")]
+    InvalidParameter {
+        /// Which parameter (e.g. `particle 3 mass`).
+        what: String,
+        /// What is wrong and what is allowed.
+        message: String,
+    },
+    /// An index names a particle or spring that does not exist.
+    #[error("{what}: index {index} is out of range (there are {count})")]
+    OutOfRange {
+        /// What the index is for.
+        what: String,
+        /// The bad index.
+        index: usize,
+        /// How many there are.
+        count: usize,
+    },
+    /// A name is not one of the allowed names.
+    #[error("unknown {kind} '{name}'; expected one of: {}", allowed.join(", "))]
+    UnknownName {
+        /// What kind of name (`integrator`, `damping model`).
+        kind: &'static str,
+        /// The name given.
+        name: String,
+        /// The names allowed.
+        allowed: Vec<&'static str>,
+    },
+    /// An operation the current integrator cannot do.
+    #[error("{integrator}: {message}")]
+    Unsupported {
+        /// The integrator.
+        integrator: &'static str,
+        /// Why.
+        message: String,
+    },
+    /// The simulation produced a non-finite value.
+    #[error("simulation became unstable at step {step} (t = {t} s): particle {particle} has a non-finite {quantity}; reduce dt or stiffness (an explicit step needs ω·dt < 2)")]
+    Unstable {
+        /// The step at which it was detected.
+        step: u64,
+        /// Simulated time then.
+        t: f64,
+        /// The first particle with a non-finite value.
+        particle: usize,
+        /// `position` or `velocity`.
+        quantity: &'static str,
+    },
+}
+
+impl Error {
+    /// An [`Error::InvalidParameter`].
+    pub(crate) fn invalid(what: impl Into<String>, message: impl Into<String>) -> Self {
+        Error::InvalidParameter { what: what.into(), message: message.into() }
+    }
+}
+
+/// The result type of the engine.
+pub type Result<T> = std::result::Result<T, Error>;
+
+/// Checks that `x` is finite and positive.
+pub(crate) fn positive(what: impl Into<String>, x: f64) -> Result<()> {
+    if x.is_finite() && x > 0.0 {
+        Ok(())
+    } else {
+        Err(Error::invalid(what, format!("must be a positive finite number, got {x}")))
+    }
+}
+
+/// Checks that `x` is finite and not negative.
+pub(crate) fn non_negative(what: impl Into<String>, x: f64) -> Result<()> {
+    if x.is_finite() && x >= 0.0 {
+        Ok(())
+    } else {
+        Err(Error::invalid(what, format!("must be a finite number >= 0, got {x}")))
+    }
+}
+
+/// Checks that every component is finite.
+pub(crate) fn finite3(what: impl Into<String>, v: [f64; 3]) -> Result<()> {
+    if v.iter().all(|c| c.is_finite()) {
+        Ok(())
+    } else {
+        Err(Error::invalid(what, format!("must be finite, got {v:?}")))
+    }
+}

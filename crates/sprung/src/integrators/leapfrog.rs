@@ -1,0 +1,83 @@
+//! Leapfrog (physics.md §2): the symplectic-Euler update on a staggered velocity.
+//!
+//! The state holds v_{n−1/2}, started as v_{−1/2} = v_0 − a_0·dt/2. A step is
+//! v_{n+1/2} = v_{n−1/2} + a_n·dt, p_{n+1} = p_n + v_{n+1/2}·dt. The whole-step velocity,
+//! for energy and output, is v_{n−1/2} + a_n·dt/2. Order 2, symplectic, time-reversible.
+//!
+//! The acceleration at the end of a step is kept for the next one (one force evaluation per
+//! step, and the whole-step velocity is always at hand). A change of dt re-staggers the
+//! velocity about the current whole-step velocity, so nothing is silently wrong; the run
+//! is then still second order, but exact reversibility holds only across steps of one dt.
+
+use super::{axpy, scratch, Integrator, IntegratorKind, System};
+use crate::error::Result;
+use crate::parallel;
+use crate::real::{Real, Vec3};
+use crate::state::{State, VelocityLayout};
+
+/// Leapfrog with a staggered velocity.
+#[derive(Debug, Default)]
+pub struct Leapfrog<R: Real> {
+    /// a_n at the current positions, valid when `fresh`.
+    a: Vec<Vec3<R>>,
+    fresh: bool,
+}
+
+impl<R: Real> Leapfrog<R> {
+    fn ensure_acceleration(&mut self, sys: &mut System<R>, state: &State<R>) {
+        if !self.fresh {
+            scratch(&mut self.a, state.len());
+            sys.acceleration(state.t, &state.x, &state.v, &mut self.a);
+            self.fresh = true;
+        }
+    }
+}
+
+impl<R: Real> Integrator<R> for Leapfrog<R> {
+    fn kind(&self) -> IntegratorKind {
+        IntegratorKind::Leapfrog
+    }
+
+    fn start(&mut self, sys: &mut System<R>, state: &mut State<R>, dt: R) {
+        state.x_prev.clear();
+        scratch(&mut self.a, state.len());
+        sys.acceleration(state.t, &state.x, &state.v, &mut self.a);
+        self.fresh = true;
+        let (a, h) = (&self.a, dt * R::lit(0.5));
+        parallel::for_each(&mut state.v, |i, vi| *vi -= a[i] * h);
+        state.layout = VelocityLayout::HalfStepBehind;
+    }
+
+    fn step(&mut self, sys: &mut System<R>, state: &mut State<R>, dt: R, damping: R) {
+        self.ensure_acceleration(sys, state);
+        let a = &self.a;
+        parallel::for_each(&mut state.v, |i, vi| *vi = *vi * damping + a[i] * dt);
+        axpy(&mut state.x, &state.v, dt);
+        sys.acceleration(state.t + dt.as_f64(), &state.x, &state.v, &mut self.a);
+    }
+
+    fn velocity(&mut self, sys: &mut System<R>, state: &State<R>, dt: R, out: &mut [Vec3<R>]) {
+        self.ensure_acceleration(sys, state);
+        let (a, v, h) = (&self.a, &state.v, dt * R::lit(0.5));
+        parallel::for_each(out, |i, o| *o = v[i] + a[i] * h);
+    }
+
+    fn add_velocity(&mut self, state: &mut State<R>, i: usize, dv: Vec3<R>, _dt: R) {
+        state.v[i] += dv;
+        self.fresh = false;
+    }
+
+    fn teleport(&mut self, state: &mut State<R>, i: usize, d: Vec3<R>) {
+        state.x[i] += d;
+        self.fresh = false;
+    }
+
+    fn change_dt(&mut self, sys: &mut System<R>, state: &mut State<R>, old: R, new: R) -> Result<()> {
+        self.ensure_acceleration(sys, state);
+        // v_whole = v_{−old/2} + a·old/2, then v_{−new/2} = v_whole − a·new/2.
+        let (a, h) = (&self.a, (old - new) * R::lit(0.5));
+        parallel::for_each(&mut state.v, |i, vi| *vi += a[i] * h);
+        self.fresh = false;
+        Ok(())
+    }
+}

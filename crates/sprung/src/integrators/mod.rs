@@ -1,0 +1,194 @@
+//! Integrators (physics.md §2): one file each, selectable by name.
+//!
+//! An integrator never computes forces itself: it asks [`System::acceleration`] for
+//! a(t, x, v) and updates the state. Each one owns what it stores beyond positions
+//! (leapfrog's staggered velocity, verlet's previous positions, cached accelerations),
+//! and converts to and from whole-step velocities, so that impulses, teleports, energy
+//! and output are the same whatever the integrator.
+
+mod euler;
+mod leapfrog;
+mod rk4;
+mod symplectic_euler;
+mod velocity_verlet;
+mod verlet;
+
+pub use euler::Euler;
+pub use leapfrog::Leapfrog;
+pub use rk4::Rk4;
+pub use symplectic_euler::SymplecticEuler;
+pub use velocity_verlet::VelocityVerlet;
+pub use verlet::Verlet;
+
+use crate::error::{Error, Result};
+use crate::forces::{ControlForce, Force, ForceContext};
+use crate::model::Model;
+use crate::parallel;
+use crate::real::{Real, Vec3, Vector3};
+use crate::state::State;
+
+/// The integrators by name.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum IntegratorKind {
+    /// Forward (explicit) Euler: order 1, gains energy.
+    Euler,
+    /// Semi-implicit Euler: order 1, symplectic.
+    SymplecticEuler,
+    /// Leapfrog with a staggered velocity: order 2, symplectic, reversible.
+    Leapfrog,
+    /// Velocity Verlet: order 2, symplectic.
+    VelocityVerlet,
+    /// Position (Störmer) Verlet: order 2, symplectic, reversible.
+    Verlet,
+    /// Classic Runge–Kutta: order 4, not symplectic.
+    Rk4,
+}
+
+impl IntegratorKind {
+    /// Every integrator, in the order of physics.md §2.
+    pub const ALL: [IntegratorKind; 6] = [
+        IntegratorKind::Euler,
+        IntegratorKind::SymplecticEuler,
+        IntegratorKind::Leapfrog,
+        IntegratorKind::VelocityVerlet,
+        IntegratorKind::Verlet,
+        IntegratorKind::Rk4,
+    ];
+
+    /// The name used in scene files and on the command line.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            IntegratorKind::Euler => "euler",
+            IntegratorKind::SymplecticEuler => "symplectic_euler",
+            IntegratorKind::Leapfrog => "leapfrog",
+            IntegratorKind::VelocityVerlet => "velocity_verlet",
+            IntegratorKind::Verlet => "verlet",
+            IntegratorKind::Rk4 => "rk4",
+        }
+    }
+
+    /// All names.
+    #[must_use]
+    pub fn names() -> Vec<&'static str> {
+        Self::ALL.iter().map(|k| k.name()).collect()
+    }
+
+    /// The integrator called `name`, or an error listing the allowed names.
+    pub fn from_name(name: &str) -> Result<Self> {
+        Self::ALL
+            .into_iter()
+            .find(|k| k.name() == name)
+            .ok_or_else(|| Error::UnknownName { kind: "integrator", name: name.to_string(), allowed: Self::names() })
+    }
+
+    /// Order of the global error.
+    #[must_use]
+    pub fn order(self) -> u32 {
+        match self {
+            IntegratorKind::Euler | IntegratorKind::SymplecticEuler => 1,
+            IntegratorKind::Leapfrog | IntegratorKind::VelocityVerlet | IntegratorKind::Verlet => 2,
+            IntegratorKind::Rk4 => 4,
+        }
+    }
+
+    /// Whether the method is symplectic (bounded energy error for ω·dt < 2).
+    #[must_use]
+    pub fn is_symplectic(self) -> bool {
+        !matches!(self, IntegratorKind::Euler | IntegratorKind::Rk4)
+    }
+
+    /// Force evaluations per step.
+    #[must_use]
+    pub fn evaluations_per_step(self) -> u32 {
+        if self == IntegratorKind::Rk4 { 4 } else { 1 }
+    }
+
+    /// A new integrator of this kind.
+    #[must_use]
+    pub fn create<R: Real>(self) -> Box<dyn Integrator<R>> {
+        match self {
+            IntegratorKind::Euler => Box::new(Euler::default()),
+            IntegratorKind::SymplecticEuler => Box::new(SymplecticEuler::default()),
+            IntegratorKind::Leapfrog => Box::new(Leapfrog::default()),
+            IntegratorKind::VelocityVerlet => Box::new(VelocityVerlet::default()),
+            IntegratorKind::Verlet => Box::new(Verlet::default()),
+            IntegratorKind::Rk4 => Box::new(Rk4::default()),
+        }
+    }
+}
+
+impl std::fmt::Display for IntegratorKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// What an integrator may ask of the world: accelerations a(t, x, v).
+pub struct System<'a, R: Real> {
+    /// The model.
+    pub model: &'a Model<R>,
+    /// All forces, in the order they are added.
+    pub forces: &'a mut [Box<dyn Force<R>>],
+    /// The control forces, evaluated after `forces`.
+    pub control: &'a mut [ControlForce<R>],
+    /// Counts force evaluations.
+    pub evaluations: &'a mut u64,
+}
+
+impl<R: Real> System<'_, R> {
+    /// Writes a_i = w_i·Σ f_i(t, x, v) into `a` (zero for pinned particles).
+    pub fn acceleration(&mut self, t: f64, x: &[Vec3<R>], v: &[Vec3<R>], a: &mut [Vec3<R>]) {
+        *self.evaluations += 1;
+        a.fill(Vec3::<R>::ZERO);
+        let ctx = ForceContext { model: self.model, t, x, v };
+        for force in self.forces.iter_mut() {
+            force.accumulate(&ctx, a);
+        }
+        for force in self.control.iter_mut() {
+            force.accumulate(&ctx, a);
+        }
+        let w = &self.model.inv_mass;
+        parallel::for_each(a, |i, ai| *ai *= w[i]);
+    }
+}
+
+/// One time-stepping method. Called by `World`; users pick one by [`IntegratorKind`].
+pub trait Integrator<R: Real>: Send + Sync {
+    /// Which integrator this is.
+    fn kind(&self) -> IntegratorKind;
+
+    /// Takes `state.x` and whole-step velocities in `state.v` and builds what this
+    /// integrator stores (leapfrog: the staggered velocity; verlet: the previous positions).
+    fn start(&mut self, sys: &mut System<R>, state: &mut State<R>, dt: R);
+
+    /// Advances positions and stored velocities by `dt` from time `state.t` (the world then
+    /// advances `state.t`). `damping` is the velocity factor c of this step (1 = none),
+    /// applied as physics.md §2 and §3 say.
+    fn step(&mut self, sys: &mut System<R>, state: &mut State<R>, dt: R, damping: R);
+
+    /// Writes the whole-step velocity at `state.t` into `out` (physics.md §2).
+    fn velocity(&mut self, sys: &mut System<R>, state: &State<R>, dt: R, out: &mut [Vec3<R>]);
+
+    /// Changes particle `i`'s whole-step velocity by `dv` (an impulse J/m, physics.md §5).
+    fn add_velocity(&mut self, state: &mut State<R>, i: usize, dv: Vec3<R>, dt: R);
+
+    /// Moves particle `i` by `d`, keeping its velocity (a teleport, physics.md §5).
+    fn teleport(&mut self, state: &mut State<R>, i: usize, d: Vec3<R>);
+
+    /// Changes the step from `old` to `new` keeping positions and whole-step velocities.
+    fn change_dt(&mut self, sys: &mut System<R>, state: &mut State<R>, old: R, new: R) -> Result<()>;
+}
+
+/// `x[i] += v[i]·h` for every particle.
+pub(crate) fn axpy<R: Real>(x: &mut [Vec3<R>], v: &[Vec3<R>], h: R) {
+    parallel::for_each(x, |i, xi| *xi += v[i] * h);
+}
+
+/// A scratch array of `n` zero vectors, reusing `buf`'s allocation.
+pub(crate) fn scratch<T: Copy + Default>(buf: &mut Vec<T>, n: usize) {
+    if buf.len() != n {
+        buf.clear();
+        buf.resize(n, T::default());
+    }
+}

@@ -1,0 +1,71 @@
+//! Velocity Verlet (physics.md §2): p += v·dt + a·dt²/2; v += (a + a_new)·dt/2.
+//! Order 2, symplectic; one force evaluation per step (a_new is kept for the next step).
+//! A velocity-dependent force sees the predicted velocity v + a·dt at the new positions.
+
+use super::{scratch, Integrator, IntegratorKind, System};
+use crate::error::Result;
+use crate::parallel;
+use crate::real::{Real, Vec3};
+use crate::state::{State, VelocityLayout};
+
+/// Velocity Verlet.
+#[derive(Debug, Default)]
+pub struct VelocityVerlet<R: Real> {
+    a: Vec<Vec3<R>>,
+    a_new: Vec<Vec3<R>>,
+    v_pred: Vec<Vec3<R>>,
+    fresh: bool,
+}
+
+impl<R: Real> Integrator<R> for VelocityVerlet<R> {
+    fn kind(&self) -> IntegratorKind {
+        IntegratorKind::VelocityVerlet
+    }
+
+    fn start(&mut self, _sys: &mut System<R>, state: &mut State<R>, _dt: R) {
+        state.layout = VelocityLayout::WholeStep;
+        state.x_prev.clear();
+        self.fresh = false;
+    }
+
+    fn step(&mut self, sys: &mut System<R>, state: &mut State<R>, dt: R, damping: R) {
+        let n = state.len();
+        if !self.fresh {
+            scratch(&mut self.a, n);
+            sys.acceleration(state.t, &state.x, &state.v, &mut self.a);
+        }
+        scratch(&mut self.a_new, n);
+        scratch(&mut self.v_pred, n);
+        let half_dt2 = dt * dt * R::lit(0.5);
+        let a = &self.a;
+        parallel::for_each3(&mut state.x, &mut state.v, &mut self.v_pred, |i, x, v, vp| {
+            *x += *v * dt + a[i] * half_dt2;
+            *vp = *v + a[i] * dt;
+        });
+        sys.acceleration(state.t + dt.as_f64(), &state.x, &self.v_pred, &mut self.a_new);
+        let (a, a_new, h) = (&self.a, &self.a_new, dt * R::lit(0.5));
+        parallel::for_each(&mut state.v, |i, v| *v = (*v + (a[i] + a_new[i]) * h) * damping);
+        std::mem::swap(&mut self.a, &mut self.a_new);
+        // With damping the stored a was computed for the undamped velocity; it is a
+        // position-dependent quantity for conservative forces, so it stays usable.
+        self.fresh = true;
+    }
+
+    fn velocity(&mut self, _sys: &mut System<R>, state: &State<R>, _dt: R, out: &mut [Vec3<R>]) {
+        out.copy_from_slice(&state.v);
+    }
+
+    fn add_velocity(&mut self, state: &mut State<R>, i: usize, dv: Vec3<R>, _dt: R) {
+        state.v[i] += dv;
+        self.fresh = false;
+    }
+
+    fn teleport(&mut self, state: &mut State<R>, i: usize, d: Vec3<R>) {
+        state.x[i] += d;
+        self.fresh = false;
+    }
+
+    fn change_dt(&mut self, _sys: &mut System<R>, _state: &mut State<R>, _old: R, _new: R) -> Result<()> {
+        Ok(())
+    }
+}

@@ -1,0 +1,49 @@
+//! # sprung
+//!
+//! A particle and mass-spring physics engine: six explicit integrators, springs with
+//! damping, gravity, drag and control forces, impulses and teleports, ropes and cloth,
+//! energy accounting and a fixed-step loop for games. Every formula is the one in
+//! `physics.md`; sections are cited in the code.
+//!
+//! ```
+//! use sprung::{ModelBuilder, Particle, SpringParams, World, IntegratorKind, forces::Gravity};
+//! let mut b = ModelBuilder::new();
+//! let anchor = b.add_particle(Particle::at([0.0, 0.0, 0.0], 1.0).pinned());
+//! let bob = b.add_particle(Particle::at([1.0, 0.0, 0.0], 1.0));
+//! b.add_spring(anchor, bob, SpringParams::new(100.0, 0.0), None);
+//! let (model, state) = b.finalize::<f64>().unwrap();
+//! let mut world = World::new(model, state, IntegratorKind::Leapfrog, 1e-3).unwrap();
+//! world.add_force(Box::new(Gravity::earth()));
+//! world.step_n(1000).unwrap();
+//! assert!(world.positions()[1].y < 0.0);
+//! ```
+//!
+//! Precision is a type parameter: `World<f32>` for games, `World<f64>` for studies.
+//! Results are bit-identical for any number of threads: forces are gathered per particle
+//! in a fixed order and sums are taken over fixed chunks.
+
+pub mod builder;
+pub mod control;
+pub mod damping;
+pub mod energy;
+pub mod error;
+pub mod fixed_step;
+pub mod forces;
+pub mod integrators;
+pub mod model;
+pub mod parallel;
+pub mod real;
+pub mod state;
+pub mod world;
+
+pub use builder::{BodyHandle, ClothDesc, ModelBuilder, Particle, RopeDesc};
+pub use control::{Control, Discontinuity, ScheduledEvent};
+pub use damping::VelocityDamping;
+pub use energy::{EnergyGrowth, EnergyMonitor, EnergyReport};
+pub use error::{Error, Result};
+pub use fixed_step::{FixedStepLoop, FrameSteps};
+pub use integrators::IntegratorKind;
+pub use model::{Body, BodyKind, Model, SpringFamily, SpringParams, Springs};
+pub use real::{vec3, Real, Vec3, Vector3};
+pub use state::{State, VelocityLayout};
+pub use world::World;

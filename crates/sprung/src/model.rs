@@ -1,0 +1,185 @@
+//! The model: everything a step reads but never changes.
+//!
+//! Particle attributes are one contiguous array each (structure of arrays). A particle with
+//! `inv_mass == 0` is pinned or kinematic: forces do not move it (physics.md §1 notation).
+
+use crate::real::Real;
+
+/// The role a spring plays in a body; each family of a body has its own parameters.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[repr(u8)]
+pub enum SpringFamily {
+    /// A spring added one by one.
+    Custom = 0,
+    /// Rope neighbours, cloth rows and columns.
+    Structural = 1,
+    /// Cloth diagonals.
+    Shear = 2,
+    /// Two apart: rope i–i+2, cloth i–i+2 along rows and columns.
+    Bending = 3,
+}
+
+impl SpringFamily {
+    /// The lower-case name used in scene files.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            SpringFamily::Custom => "custom",
+            SpringFamily::Structural => "structural",
+            SpringFamily::Shear => "shear",
+            SpringFamily::Bending => "bending",
+        }
+    }
+}
+
+/// Stiffness and damping of a spring (physics.md §4).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SpringParams {
+    /// Hooke stiffness k, newtons per metre.
+    pub stiffness: f64,
+    /// Spring damping k_D along the spring, newton-seconds per metre.
+    pub damping: f64,
+}
+
+impl SpringParams {
+    /// Stiffness `k` (N/m) and damping `k_d` (N·s/m).
+    #[must_use]
+    pub fn new(stiffness: f64, damping: f64) -> Self {
+        Self { stiffness, damping }
+    }
+}
+
+/// All springs, one array per attribute. Spring `s` joins particles `a[s]` and `b[s]`.
+#[derive(Clone, Debug, Default)]
+pub struct Springs<R: Real> {
+    /// First particle.
+    pub a: Vec<u32>,
+    /// Second particle.
+    pub b: Vec<u32>,
+    /// Rest length ℓ, metres.
+    pub rest_length: Vec<R>,
+    /// Stiffness k, N/m.
+    pub stiffness: Vec<R>,
+    /// Damping k_D, N·s/m.
+    pub damping: Vec<R>,
+    /// Family of each spring.
+    pub family: Vec<SpringFamily>,
+}
+
+impl<R: Real> Springs<R> {
+    /// Number of springs.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.a.len()
+    }
+    /// Whether there are no springs.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.a.is_empty()
+    }
+}
+
+/// For each particle, its springs in a fixed order (compressed rows), so that forces are
+/// gathered per particle: no two tasks ever write the same particle, and the sum is always
+/// taken in the same order, whatever the thread count.
+#[derive(Clone, Debug, Default)]
+pub struct Incidence {
+    /// `entries[offsets[i]..offsets[i + 1]]` are the springs of particle `i`.
+    pub offsets: Vec<u32>,
+    /// Spring index shifted left by one; the low bit is 1 where the particle is the spring's `b`.
+    pub entries: Vec<u32>,
+}
+
+impl Incidence {
+    /// Builds the incidence of `n` particles from spring end points, springs in index order.
+    #[must_use]
+    pub fn build(n: usize, a: &[u32], b: &[u32]) -> Self {
+        let mut count = vec![0u32; n + 1];
+        for (&i, &j) in a.iter().zip(b) {
+            count[i as usize + 1] += 1;
+            count[j as usize + 1] += 1;
+        }
+        for i in 0..n {
+            count[i + 1] += count[i];
+        }
+        let offsets = count.clone();
+        let mut fill = count;
+        let mut entries = vec![0u32; a.len() * 2];
+        for (s, (&i, &j)) in a.iter().zip(b).enumerate() {
+            let s = s as u32;
+            entries[fill[i as usize] as usize] = s << 1;
+            fill[i as usize] += 1;
+            entries[fill[j as usize] as usize] = (s << 1) | 1;
+            fill[j as usize] += 1;
+        }
+        Self { offsets, entries }
+    }
+}
+
+/// What kind of body a range of particles is.
+#[derive(Clone, Debug, PartialEq)]
+pub enum BodyKind {
+    /// Particles added one by one.
+    Particles,
+    /// A rope of `n` particles along a polyline.
+    Rope,
+    /// A `width × height` cloth grid, row-major: particle `(i, j)` is `first + j·width + i`.
+    Cloth {
+        /// Particles per row.
+        width: usize,
+        /// Rows.
+        height: usize,
+    },
+}
+
+/// A named group of particles, springs and triangles that a builder made together.
+#[derive(Clone, Debug)]
+pub struct Body {
+    /// Name given by the user (scene files refer to bodies by it).
+    pub name: String,
+    /// What it is.
+    pub kind: BodyKind,
+    /// Its particles.
+    pub particles: std::ops::Range<usize>,
+    /// Its springs.
+    pub springs: std::ops::Range<usize>,
+    /// Its triangles.
+    pub triangles: std::ops::Range<usize>,
+}
+
+/// Everything a step reads and never changes.
+#[derive(Clone, Debug)]
+pub struct Model<R: Real> {
+    /// Mass m_i, kilograms (also kept for pinned particles, for reports).
+    pub mass: Vec<R>,
+    /// Inverse mass w_i = 1/m_i; 0 for pinned or kinematic particles.
+    pub inv_mass: Vec<R>,
+    /// Radius, metres (collision and drawing).
+    pub radius: Vec<R>,
+    /// Springs.
+    pub springs: Springs<R>,
+    /// Springs of each particle, for the deterministic gather.
+    pub incidence: Incidence,
+    /// Triangles of cloths (rendering, wind).
+    pub triangles: Vec<[u32; 3]>,
+    /// The bodies the builder made.
+    pub bodies: Vec<Body>,
+}
+
+impl<R: Real> Model<R> {
+    /// Number of particles.
+    #[must_use]
+    pub fn particle_count(&self) -> usize {
+        self.inv_mass.len()
+    }
+    /// Whether particle `i` is pinned (forces do not move it).
+    #[must_use]
+    pub fn is_pinned(&self, i: usize) -> bool {
+        self.inv_mass[i] == R::zero()
+    }
+    /// The body called `name`.
+    #[must_use]
+    pub fn body(&self, name: &str) -> Option<&Body> {
+        self.bodies.iter().find(|b| b.name == name)
+    }
+}

@@ -1,0 +1,118 @@
+//! Deterministic data parallelism.
+//!
+//! Every output element is written by exactly one task, in an order fixed by its index, so
+//! a result never depends on the thread count. Reductions sum fixed-size chunks in parallel
+//! and then add the chunk sums in index order: the same bits for 1 or 64 threads.
+//! Below [`PARALLEL_THRESHOLD`] elements a loop runs on the calling thread.
+
+use rayon::prelude::*;
+
+/// Below this many elements a loop runs serially: spawning tasks costs more than it saves.
+pub const PARALLEL_THRESHOLD: usize = 16_384;
+/// Elements per task in a parallel loop, and per partial sum in a reduction.
+pub const CHUNK: usize = 4_096;
+
+/// Calls `f(i, &mut out[i])` for every index.
+pub fn for_each<T, F>(out: &mut [T], f: F)
+where
+    T: Send,
+    F: Fn(usize, &mut T) + Sync + Send,
+{
+    if out.len() < PARALLEL_THRESHOLD {
+        out.iter_mut().enumerate().for_each(|(i, o)| f(i, o));
+    } else {
+        out.par_chunks_mut(CHUNK).enumerate().for_each(|(c, chunk)| {
+            let base = c * CHUNK;
+            chunk.iter_mut().enumerate().for_each(|(k, o)| f(base + k, o));
+        });
+    }
+}
+
+/// Calls `f(i, &mut a[i], &mut b[i])` for every index; `a` and `b` have the same length.
+pub fn for_each2<A, B, F>(a: &mut [A], b: &mut [B], f: F)
+where
+    A: Send,
+    B: Send,
+    F: Fn(usize, &mut A, &mut B) + Sync + Send,
+{
+    debug_assert_eq!(a.len(), b.len());
+    if a.len() < PARALLEL_THRESHOLD {
+        a.iter_mut()
+            .zip(b.iter_mut())
+            .enumerate()
+            .for_each(|(i, (x, y))| f(i, x, y));
+    } else {
+        a.par_chunks_mut(CHUNK)
+            .zip(b.par_chunks_mut(CHUNK))
+            .enumerate()
+            .for_each(|(c, (ca, cb))| {
+                let base = c * CHUNK;
+                ca.iter_mut()
+                    .zip(cb.iter_mut())
+                    .enumerate()
+                    .for_each(|(k, (x, y))| f(base + k, x, y));
+            });
+    }
+}
+
+/// Calls `f(i, &mut a[i], &mut b[i], &mut c[i])` for every index.
+pub fn for_each3<A, B, C, F>(a: &mut [A], b: &mut [B], c: &mut [C], f: F)
+where
+    A: Send,
+    B: Send,
+    C: Send,
+    F: Fn(usize, &mut A, &mut B, &mut C) + Sync + Send,
+{
+    debug_assert!(a.len() == b.len() && b.len() == c.len());
+    if a.len() < PARALLEL_THRESHOLD {
+        for (i, ((x, y), z)) in a.iter_mut().zip(b.iter_mut()).zip(c.iter_mut()).enumerate() {
+            f(i, x, y, z);
+        }
+    } else {
+        a.par_chunks_mut(CHUNK)
+            .zip(b.par_chunks_mut(CHUNK))
+            .zip(c.par_chunks_mut(CHUNK))
+            .enumerate()
+            .for_each(|(ci, ((ca, cb), cc))| {
+                let base = ci * CHUNK;
+                for (k, ((x, y), z)) in ca.iter_mut().zip(cb.iter_mut()).zip(cc.iter_mut()).enumerate() {
+                    f(base + k, x, y, z);
+                }
+            });
+    }
+}
+
+/// The sum over `0..n` of `term(i)`, in `f64`, with the same bits for any thread count.
+pub fn sum<F>(n: usize, term: F) -> f64
+where
+    F: Fn(usize) -> f64 + Sync + Send,
+{
+    let chunk_sum = |c: usize| -> f64 {
+        let start = c * CHUNK;
+        let end = (start + CHUNK).min(n);
+        let mut s = 0.0;
+        for i in start..end {
+            s += term(i);
+        }
+        s
+    };
+    let chunks = n.div_ceil(CHUNK);
+    if n < PARALLEL_THRESHOLD {
+        (0..chunks).map(chunk_sum).fold(0.0, |a, b| a + b)
+    } else {
+        let partial: Vec<f64> = (0..chunks).into_par_iter().map(chunk_sum).collect();
+        partial.into_iter().fold(0.0, |a, b| a + b)
+    }
+}
+
+/// The first index in `0..n` for which `bad(i)` holds, if any (same answer for any thread count).
+pub fn find_first<F>(n: usize, bad: F) -> Option<usize>
+where
+    F: Fn(usize) -> bool + Sync + Send,
+{
+    if n < PARALLEL_THRESHOLD {
+        (0..n).find(|&i| bad(i))
+    } else {
+        (0..n).into_par_iter().with_min_len(CHUNK).find_first(|&i| bad(i))
+    }
+}

@@ -1,0 +1,529 @@
+//! The world: a model, its state, forces, control and an integrator, stepped in fixed steps.
+//!
+//! One step (physics.md §1) is a short list of named stages:
+//! 1. integrate (the integrator gathers forces as it needs them), with velocity damping;
+//! 2. advance time;
+//! 3. apply the impulses and teleports queued or scheduled for this step;
+//! 4. check that every position and velocity is finite;
+//! 5. account the energy removed by damping and put in by control.
+
+use crate::control::{Control, Discontinuity, ScheduledEvent};
+use crate::damping::VelocityDamping;
+use crate::energy::EnergyReport;
+use crate::error::{finite3, positive, Error, Result};
+use crate::fixed_step::{FixedStepLoop, FrameSteps};
+use crate::forces::{ControlForce, Force, ForceContext, SpringForces};
+use crate::integrators::{Integrator, IntegratorKind, System};
+use crate::model::Model;
+use crate::parallel;
+use crate::real::{to_f64, vec3_from, Real, Vec3, Vector3};
+use crate::state::State;
+
+/// Energy bookkeeping between steps.
+#[derive(Clone, Debug, Default)]
+struct EnergyAccount {
+    /// Joules removed so far.
+    dissipated: f64,
+    /// Joules put in so far.
+    injected: f64,
+    /// (dissipation, input) power at the current state, watts, if known.
+    rates: Option<(f64, f64)>,
+}
+
+/// A simulation: model + state + forces + control + integrator.
+pub struct World<R: Real> {
+    model: Model<R>,
+    state: State<R>,
+    forces: Vec<Box<dyn Force<R>>>,
+    control: Control<R>,
+    integrator: Box<dyn Integrator<R>>,
+    dt: f64,
+    damping: VelocityDamping,
+    steps: u64,
+    evaluations: u64,
+    track_energy: bool,
+    energy: EnergyAccount,
+    /// Whole-step velocities (scratch).
+    v_whole: Vec<Vec3<R>>,
+    /// Positions before the last step of a frame, for interpolated drawing.
+    x_before: Vec<Vec3<R>>,
+    /// Time and step count at the last change of dt: t = time_origin + (steps − steps_at_origin)·dt,
+    /// so that time does not accumulate rounding over long runs.
+    time_origin: f64,
+    steps_at_origin: u64,
+}
+
+macro_rules! system {
+    ($w:expr) => {
+        System { model: &$w.model, forces: &mut $w.forces, control: &mut $w.control.forces, evaluations: &mut $w.evaluations }
+    };
+}
+
+impl<R: Real> World<R> {
+    /// A world stepping `model` from `state` (whole-step velocities) with `integrator` and
+    /// fixed step `dt` seconds. The model's springs are its first force.
+    pub fn new(model: Model<R>, state: State<R>, integrator: IntegratorKind, dt: f64) -> Result<Self> {
+        positive("dt", dt)?;
+        if state.len() != model.particle_count() {
+            return Err(Error::invalid(
+                "state",
+                format!("has {} particles but the model has {}", state.len(), model.particle_count()),
+            ));
+        }
+        let mut w = Self {
+            model,
+            state,
+            forces: vec![Box::new(SpringForces::<R>::new())],
+            control: Control::default(),
+            integrator: integrator.create::<R>(),
+            dt,
+            damping: VelocityDamping::None,
+            steps: 0,
+            evaluations: 0,
+            track_energy: true,
+            energy: EnergyAccount::default(),
+            v_whole: Vec::new(),
+            x_before: Vec::new(),
+            time_origin: 0.0,
+            steps_at_origin: 0,
+        };
+        w.time_origin = w.state.t;
+        w.restart_from_whole_step();
+        Ok(w)
+    }
+
+    /// Adds a force (gravity, drag, …) after those already there.
+    pub fn add_force(&mut self, force: Box<dyn Force<R>>) {
+        let v = self.velocities();
+        self.forces.push(force);
+        self.state.v = v;
+        self.restart_from_whole_step();
+    }
+
+    /// Adds a control force; its particles must exist.
+    pub fn add_control_force(&mut self, force: ControlForce<R>) -> Result<()> {
+        self.check_particles("control force", &force.particles)?;
+        let v = self.velocities();
+        self.control.forces.push(force);
+        self.state.v = v;
+        self.restart_from_whole_step();
+        Ok(())
+    }
+
+    /// Schedules an impulse or teleport on particles at a time.
+    pub fn schedule(&mut self, event: ScheduledEvent) -> Result<()> {
+        self.check_particles("event", &event.particles)?;
+        if !event.time.is_finite() {
+            return Err(Error::invalid("event time", format!("must be finite, got {}", event.time)));
+        }
+        let (Discontinuity::Impulse(d) | Discontinuity::Teleport(d)) = event.what;
+        finite3("event vector", d)?;
+        let at = self.control.schedule.partition_point(|e| e.time <= event.time);
+        let at = at.max(self.control.next_event);
+        self.control.schedule.insert(at, event);
+        Ok(())
+    }
+
+    /// Queues an impulse J (N·s) on particle `i` for the end of the next step.
+    pub fn queue_impulse(&mut self, i: usize, j: [f64; 3]) -> Result<()> {
+        self.check_index(i)?;
+        finite3("impulse", j)?;
+        self.control.queued.push((i as u32, Discontinuity::Impulse(j)));
+        Ok(())
+    }
+
+    /// Queues a teleport by `d` (m) of particle `i` for the end of the next step.
+    pub fn queue_teleport(&mut self, i: usize, d: [f64; 3]) -> Result<()> {
+        self.check_index(i)?;
+        finite3("teleport", d)?;
+        self.control.queued.push((i as u32, Discontinuity::Teleport(d)));
+        Ok(())
+    }
+
+    /// Applies an impulse J (N·s) to particle `i` now: v += J/m (physics.md §5). A pinned
+    /// particle does not move.
+    pub fn apply_impulse(&mut self, i: usize, j: [f64; 3]) -> Result<()> {
+        self.check_index(i)?;
+        finite3("impulse", j)?;
+        self.apply_discontinuities(&[(i as u32, Discontinuity::Impulse(j))]);
+        Ok(())
+    }
+
+    /// Moves particle `i` by `d` (m) now, keeping its velocity (physics.md §5).
+    pub fn teleport(&mut self, i: usize, d: [f64; 3]) -> Result<()> {
+        self.check_index(i)?;
+        finite3("teleport", d)?;
+        self.apply_discontinuities(&[(i as u32, Discontinuity::Teleport(d))]);
+        Ok(())
+    }
+
+    /// Sets velocity damping.
+    pub fn set_damping(&mut self, damping: VelocityDamping) -> Result<()> {
+        damping.validate()?;
+        self.damping = damping;
+        Ok(())
+    }
+
+    /// Turns energy bookkeeping (dissipated and injected energy) on or off; off saves a few
+    /// passes per step in benchmarks.
+    pub fn set_energy_tracking(&mut self, on: bool) {
+        self.track_energy = on;
+        self.energy.rates = None;
+    }
+
+    /// Advances one fixed step.
+    pub fn step(&mut self) -> Result<()> {
+        let dt = R::lit(self.dt);
+        let c = self.damping.factor(self.dt);
+        let rates_before = if self.track_energy { Some(self.current_rates()) } else { None };
+
+        // 1. Integrate (with velocity damping c folded in).
+        self.integrator.step(&mut system!(self), &mut self.state, dt, R::lit(c));
+        // 2. Advance time.
+        self.steps += 1;
+        self.state.t = self.steps_time();
+        // 3. Discontinuities due now.
+        self.apply_due_events();
+        // 4. Stability.
+        self.check_finite()?;
+        // 5. Energy removed and put in over this step (trapezoid rule on the powers).
+        if let Some((d0, p0)) = rates_before {
+            let (d1, p1) = self.current_rates();
+            self.energy.dissipated += 0.5 * self.dt * (d0 + d1);
+            self.energy.injected += 0.5 * self.dt * (p0 + p1);
+            if c < 1.0 {
+                // The step scaled velocities by c: KE_before = KE_after / c².
+                let ke = self.kinetic_energy_of_whole_step();
+                self.energy.dissipated += ke * (1.0 / (c * c) - 1.0);
+            }
+        }
+        Ok(())
+    }
+
+    /// Advances `n` fixed steps (stops at the first error).
+    pub fn step_n(&mut self, n: u64) -> Result<()> {
+        for _ in 0..n {
+            self.step()?;
+        }
+        Ok(())
+    }
+
+    /// Runs the steps one frame of `frame_time` seconds calls for, keeping the positions
+    /// before the last step for [`interpolated_positions`](Self::interpolated_positions).
+    pub fn advance_frame(&mut self, lp: &mut FixedStepLoop, frame_time: f64) -> Result<FrameSteps> {
+        if (lp.dt - self.dt).abs() > 1e-15 * self.dt {
+            return Err(Error::invalid(
+                "fixed-step loop",
+                format!("its dt {} differs from the world's dt {}", lp.dt, self.dt),
+            ));
+        }
+        let frame = lp.advance(frame_time);
+        for k in 0..frame.steps {
+            if k + 1 == frame.steps {
+                self.x_before.clone_from(&self.state.x);
+            }
+            self.step()?;
+        }
+        if self.x_before.len() != self.state.len() {
+            self.x_before.clone_from(&self.state.x);
+        }
+        Ok(frame)
+    }
+
+    /// Positions between the last two states, x_before + alpha·(x − x_before), for drawing.
+    pub fn interpolated_positions(&self, alpha: f64, out: &mut Vec<Vec3<R>>) {
+        let a = R::lit(alpha.clamp(0.0, 1.0));
+        out.clear();
+        if self.x_before.len() != self.state.len() {
+            out.extend_from_slice(&self.state.x);
+            return;
+        }
+        out.extend(self.x_before.iter().zip(&self.state.x).map(|(&p, &q)| p + (q - p) * a));
+    }
+
+    /// Changes the fixed step, keeping positions and velocities (physics.md §2).
+    pub fn set_dt(&mut self, dt: f64) -> Result<()> {
+        positive("dt", dt)?;
+        let (old, new) = (R::lit(self.dt), R::lit(dt));
+        self.integrator.change_dt(&mut system!(self), &mut self.state, old, new)?;
+        self.time_origin = self.state.t;
+        self.steps_at_origin = self.steps;
+        self.dt = dt;
+        Ok(())
+    }
+
+    /// Switches integrator, keeping positions and whole-step velocities.
+    pub fn set_integrator(&mut self, kind: IntegratorKind) {
+        let v = self.velocities();
+        self.integrator = kind.create::<R>();
+        self.state.v = v;
+        self.restart_from_whole_step();
+    }
+
+    /// Reverses time: flips the whole-step velocities and rebuilds the integrator's state
+    /// from them (physics.md §2: re-stagger leapfrog, rebuild verlet's p_old).
+    pub fn reverse(&mut self) {
+        let mut v = self.velocities();
+        for vi in &mut v {
+            *vi = -*vi;
+        }
+        self.state.v = v;
+        self.restart_from_whole_step();
+    }
+
+    /// Replaces all positions (metres), keeping whole-step velocities.
+    pub fn set_positions(&mut self, x: &[Vec3<R>]) -> Result<()> {
+        self.check_len("positions", x.len())?;
+        if let Some(i) = x.iter().position(|p| !p.is_finite()) {
+            return Err(Error::invalid(format!("position of particle {i}"), "must be finite"));
+        }
+        let v = self.velocities();
+        self.state.x.copy_from_slice(x);
+        self.state.v = v;
+        self.restart_from_whole_step();
+        Ok(())
+    }
+
+    /// Replaces all whole-step velocities (m/s); pinned particles keep zero velocity.
+    pub fn set_velocities(&mut self, v: &[Vec3<R>]) -> Result<()> {
+        self.check_len("velocities", v.len())?;
+        if let Some(i) = v.iter().position(|p| !p.is_finite()) {
+            return Err(Error::invalid(format!("velocity of particle {i}"), "must be finite"));
+        }
+        self.state.v.clear();
+        self.state.v.extend(v.iter().enumerate().map(|(i, &vi)| {
+            if self.model.inv_mass[i] == R::zero() { Vec3::<R>::ZERO } else { vi }
+        }));
+        self.restart_from_whole_step();
+        Ok(())
+    }
+
+    /// The model.
+    #[must_use]
+    pub fn model(&self) -> &Model<R> {
+        &self.model
+    }
+    /// The state as the integrator stores it (see `State::layout`).
+    #[must_use]
+    pub fn state(&self) -> &State<R> {
+        &self.state
+    }
+    /// Positions, metres.
+    #[must_use]
+    pub fn positions(&self) -> &[Vec3<R>] {
+        &self.state.x
+    }
+    /// Whole-step velocities (m/s) at the current time, whatever the integrator stores.
+    pub fn velocities(&mut self) -> Vec<Vec3<R>> {
+        let mut out = vec![Vec3::<R>::ZERO; self.state.len()];
+        self.velocities_into(&mut out);
+        out
+    }
+    /// Writes whole-step velocities into `out` (length = particle count).
+    pub fn velocities_into(&mut self, out: &mut [Vec3<R>]) {
+        self.integrator.velocity(&mut system!(self), &self.state, R::lit(self.dt), out);
+    }
+    /// Simulated time, seconds.
+    #[must_use]
+    pub fn time(&self) -> f64 {
+        self.state.t
+    }
+    /// Steps taken.
+    #[must_use]
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+    /// Force evaluations so far.
+    #[must_use]
+    pub fn evaluations(&self) -> u64 {
+        self.evaluations
+    }
+    /// The fixed step, seconds.
+    #[must_use]
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+    /// The integrator.
+    #[must_use]
+    pub fn integrator(&self) -> IntegratorKind {
+        self.integrator.kind()
+    }
+    /// Velocity damping.
+    #[must_use]
+    pub fn damping(&self) -> VelocityDamping {
+        self.damping
+    }
+    /// The forces, springs first.
+    #[must_use]
+    pub fn forces(&self) -> &[Box<dyn Force<R>>] {
+        &self.forces
+    }
+    /// The control (queued and scheduled discontinuities, control forces).
+    #[must_use]
+    pub fn control(&self) -> &Control<R> {
+        &self.control
+    }
+    /// Whether anything adds energy: control forces, external forces or discontinuities.
+    #[must_use]
+    pub fn adds_energy(&self) -> bool {
+        !self.control.forces.is_empty()
+            || !self.control.schedule.is_empty()
+            || !self.control.queued.is_empty()
+            || self.forces.iter().any(|f| f.is_external())
+            || self.energy.injected != 0.0
+    }
+
+    /// The energy now: kinetic, potentials by name, total, dissipated and injected so far.
+    pub fn energy(&mut self) -> EnergyReport {
+        let kinetic = self.kinetic_energy_of_whole_step();
+        let ctx = ForceContext { model: &self.model, t: self.state.t, x: &self.state.x, v: &self.v_whole };
+        let mut potential: Vec<(String, f64)> = Vec::new();
+        for f in &self.forces {
+            if let Some(u) = f.potential_energy(&ctx) {
+                match potential.iter_mut().find(|(n, _)| n == f.name()) {
+                    Some((_, e)) => *e += u,
+                    None => potential.push((f.name().to_string(), u)),
+                }
+            }
+        }
+        let total = kinetic + potential.iter().map(|(_, e)| e).sum::<f64>();
+        EnergyReport {
+            t: self.state.t,
+            kinetic,
+            potential,
+            total,
+            dissipated: self.energy.dissipated,
+            injected: self.energy.injected,
+        }
+    }
+
+    // ---- internals ----
+
+    fn steps_time(&self) -> f64 {
+        self.time_origin + (self.steps - self.steps_at_origin) as f64 * self.dt
+    }
+
+    fn restart_from_whole_step(&mut self) {
+        let dt = R::lit(self.dt);
+        self.integrator.start(&mut system!(self), &mut self.state, dt);
+        self.energy.rates = None;
+    }
+
+    /// Fills `v_whole` and returns ½·Σ m|v|² over moving particles.
+    fn kinetic_energy_of_whole_step(&mut self) -> f64 {
+        let mut buf = std::mem::take(&mut self.v_whole);
+        buf.resize(self.state.len(), Vec3::<R>::ZERO);
+        self.velocities_into(&mut buf);
+        self.v_whole = buf;
+        let (m, v) = (&self.model, &self.v_whole);
+        parallel::sum(v.len(), |i| {
+            if m.inv_mass[i] == R::zero() {
+                0.0
+            } else {
+                0.5 * m.mass[i].as_f64() * v[i].length_squared().as_f64()
+            }
+        })
+    }
+
+    /// (dissipation, input) power at the current state, watts.
+    fn current_rates(&mut self) -> (f64, f64) {
+        if let Some(r) = self.energy.rates {
+            return r;
+        }
+        self.kinetic_energy_of_whole_step();
+        let ctx = ForceContext { model: &self.model, t: self.state.t, x: &self.state.x, v: &self.v_whole };
+        let mut d = 0.0;
+        let mut p = 0.0;
+        for f in &self.forces {
+            d += f.dissipation(&ctx);
+            p += f.input_power(&ctx);
+        }
+        for f in &self.control.forces {
+            p += f.input_power(&ctx);
+        }
+        self.energy.rates = Some((d, p));
+        (d, p)
+    }
+
+    fn apply_due_events(&mut self) {
+        let mut due = std::mem::take(&mut self.control.queued);
+        let limit = self.state.t + 1e-9 * self.dt;
+        while let Some(e) = self.control.schedule.get(self.control.next_event) {
+            if e.time > limit {
+                break;
+            }
+            due.extend(e.particles.iter().map(|&p| (p, e.what)));
+            self.control.next_event += 1;
+        }
+        if !due.is_empty() {
+            self.apply_discontinuities(&due);
+        }
+        due.clear();
+        self.control.queued = due;
+    }
+
+    fn apply_discontinuities(&mut self, list: &[(u32, Discontinuity)]) {
+        let before = if self.track_energy { Some(self.energy().total) } else { None };
+        let dt = R::lit(self.dt);
+        for &(i, what) in list {
+            let i = i as usize;
+            if self.model.inv_mass[i] == R::zero() && matches!(what, Discontinuity::Impulse(_)) {
+                continue; // an impulse does not move a pinned particle
+            }
+            match what {
+                Discontinuity::Impulse(j) => {
+                    let dv = vec3_from::<R>(j) * self.model.inv_mass[i];
+                    self.integrator.add_velocity(&mut self.state, i, dv, dt);
+                }
+                Discontinuity::Teleport(d) => self.integrator.teleport(&mut self.state, i, vec3_from::<R>(d)),
+            }
+        }
+        self.energy.rates = None;
+        if let Some(e0) = before {
+            let e1 = self.energy().total;
+            self.energy.injected += e1 - e0;
+        }
+    }
+
+    fn check_finite(&self) -> Result<()> {
+        let (x, v) = (&self.state.x, &self.state.v);
+        let bad = parallel::find_first(x.len(), |i| !(x[i].is_finite() && v[i].is_finite()));
+        match bad {
+            None => Ok(()),
+            Some(i) => Err(Error::Unstable {
+                step: self.steps,
+                t: self.state.t,
+                particle: i,
+                quantity: if x[i].is_finite() { "velocity" } else { "position" },
+            }),
+        }
+    }
+
+    fn check_index(&self, i: usize) -> Result<()> {
+        let n = self.model.particle_count();
+        if i < n { Ok(()) } else { Err(Error::OutOfRange { what: "particle".into(), index: i, count: n }) }
+    }
+
+    fn check_particles(&self, what: &str, list: &[u32]) -> Result<()> {
+        let n = self.model.particle_count();
+        match list.iter().find(|&&p| p as usize >= n) {
+            Some(&p) => Err(Error::OutOfRange { what: format!("{what} particle"), index: p as usize, count: n }),
+            None => Ok(()),
+        }
+    }
+
+    fn check_len(&self, what: &str, len: usize) -> Result<()> {
+        let n = self.model.particle_count();
+        if len == n {
+            Ok(())
+        } else {
+            Err(Error::invalid(what, format!("expected {n} vectors (one per particle), got {len}")))
+        }
+    }
+}
+
+/// Whole-step velocities as `f64` arrays (for outputs).
+#[must_use]
+pub fn as_f64_arrays<R: Real>(v: &[Vec3<R>]) -> Vec<[f64; 3]> {
+    v.iter().map(|&p| to_f64::<R>(p)).collect()
+}
