@@ -121,6 +121,8 @@ pub struct ModelBuilder {
     spring_family: Vec<SpringFamily>,
     triangles: Vec<[u32; 3]>,
     bodies: Vec<Body>,
+    /// Charges set with `set_charge`, by particle.
+    charges: Vec<(usize, f64)>,
     /// The first error of a call that cannot fail on the spot; `finalize` returns it.
     error: Option<Error>,
 }
@@ -157,6 +159,11 @@ impl ModelBuilder {
         } else if self.error.is_none() {
             self.error = Some(Error::OutOfRange { what: "pin".into(), index: i, count: self.particles.len() });
         }
+    }
+
+    /// Gives particle `i` the electric charge `q` coulombs (checked at `finalize`).
+    pub fn set_charge(&mut self, i: usize, q: f64) {
+        self.charges.push((i, q));
     }
 
     /// Adds a spring between `a` and `b`; `rest_length: None` takes the initial distance.
@@ -331,6 +338,16 @@ impl ModelBuilder {
             x.push(vec3_from::<R>(p.x));
             v.push(if p.pinned { vec3_from::<R>([0.0; 3]) } else { vec3_from::<R>(p.v) });
         }
+        let mut charge = vec![R::zero(); n];
+        for &(i, q) in &self.charges {
+            if i >= n {
+                return Err(Error::OutOfRange { what: "charge".into(), index: i, count: n });
+            }
+            if !q.is_finite() {
+                return Err(Error::invalid(format!("particle {i} charge"), format!("must be finite, got {q}")));
+            }
+            charge[i] = R::lit(q);
+        }
         let s_count = self.spring_ends.len();
         let mut springs = Springs::<R> {
             a: Vec::with_capacity(s_count),
@@ -364,7 +381,7 @@ impl ModelBuilder {
             springs.damping.push(R::lit(p.damping));
         }
         let incidence = Incidence::build(n, &springs.a, &springs.b);
-        let model = Model { mass, inv_mass, radius, springs, incidence, triangles: self.triangles, bodies: self.bodies };
+        let model = Model { mass, inv_mass, radius, charge, springs, incidence, triangles: self.triangles, bodies: self.bodies };
         Ok((model, State::new(x, v)))
     }
 }

@@ -154,8 +154,10 @@ pub struct Model<R: Real> {
     pub mass: Vec<R>,
     /// Inverse mass w_i = 1/m_i; 0 for pinned or kinematic particles.
     pub inv_mass: Vec<R>,
-    /// Radius, metres (collision and drawing).
+    /// Radius, metres (collision, buoyancy and drawing).
     pub radius: Vec<R>,
+    /// Electric charge q_i, coulombs (0 for most particles).
+    pub charge: Vec<R>,
     /// Springs.
     pub springs: Springs<R>,
     /// Springs of each particle, for the deterministic gather.

@@ -179,6 +179,7 @@ impl<R: Real> World<R> {
 
         // 1. Integrate (with velocity damping c folded in).
         self.integrator.step(&mut system!(self), &mut self.state, dt, R::lit(c));
+        self.energy.rates = None;
         // 2. Advance time.
         self.steps += 1;
         self.state.t = self.steps_time();
@@ -193,7 +194,8 @@ impl<R: Real> World<R> {
             self.energy.injected += 0.5 * self.dt * (p0 + p1);
             if c < 1.0 {
                 // The step scaled velocities by c: KE_before = KE_after / c².
-                let ke = self.kinetic_energy_of_whole_step();
+                // (`current_rates` has just filled `v_whole`.)
+                let ke = self.kinetic_energy_of(&self.v_whole);
                 self.energy.dissipated += ke * (1.0 / (c * c) - 1.0);
             }
         }
@@ -415,7 +417,12 @@ impl<R: Real> World<R> {
         buf.resize(self.state.len(), Vec3::<R>::ZERO);
         self.velocities_into(&mut buf);
         self.v_whole = buf;
-        let (m, v) = (&self.model, &self.v_whole);
+        self.kinetic_energy_of(&self.v_whole)
+    }
+
+    /// ½·Σ m|v|² over moving particles.
+    fn kinetic_energy_of(&self, v: &[Vec3<R>]) -> f64 {
+        let m = &self.model;
         parallel::sum(v.len(), |i| {
             if m.inv_mass[i] == R::zero() {
                 0.0

@@ -148,8 +148,9 @@ impl<R: Real> System<'_, R> {
         for force in self.control.iter_mut() {
             force.accumulate(&ctx, a);
         }
+        // A pinned particle gets exactly zero, even when a force is infinite (inf·0 = NaN).
         let w = &self.model.inv_mass;
-        parallel::for_each(a, |i, ai| *ai *= w[i]);
+        parallel::for_each(a, |i, ai| *ai = if w[i] == R::zero() { Vec3::<R>::ZERO } else { *ai * w[i] });
     }
 }
 

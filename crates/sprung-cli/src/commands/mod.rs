@@ -1,0 +1,215 @@
+//! One file per command; `execute` runs a scene in either precision.
+
+pub mod check;
+pub mod compare;
+pub mod demo;
+pub mod render;
+pub mod run;
+
+use crate::output::{self, csv, npz, summary::Summary};
+use crate::sim::{simulate, Recording, RunPlan};
+use crate::Overrides;
+use sprung::{IntegratorKind, Real};
+use sprung_scene::{Precision, Scene};
+use std::path::{Path, PathBuf};
+
+/// What drawing needs of a model, in plain arrays.
+pub struct Topology {
+    pub edges: Vec<[u32; 2]>,
+    pub rest_lengths: Vec<f32>,
+    pub triangles: Vec<[u32; 3]>,
+    pub pinned: Vec<bool>,
+}
+
+impl Topology {
+    pub fn view(&self) -> sprung_render::Topology<'_> {
+        sprung_render::Topology {
+            edges: &self.edges,
+            rest_lengths: Some(&self.rest_lengths),
+            triangles: &self.triangles,
+            pinned: &self.pinned,
+        }
+    }
+}
+
+/// A finished run.
+pub struct Outcome {
+    pub scene: String,
+    pub integrator: IntegratorKind,
+    pub precision: Precision,
+    pub dt: f64,
+    pub rec: Recording,
+    pub topology: Topology,
+}
+
+impl Outcome {
+    pub fn precision_name(&self) -> &'static str {
+        match self.precision {
+            Precision::F32 => "f32",
+            Precision::F64 => "f64",
+        }
+    }
+    pub fn summary(&self) -> Summary {
+        Summary::new(
+            &self.scene,
+            self.integrator.name(),
+            self.precision_name(),
+            self.dt,
+            self.topology.edges.len(),
+            &self.rec,
+        )
+    }
+    /// Frames for drawing.
+    pub fn frames(&self) -> Vec<sprung_render::Frame> {
+        (0..self.rec.frames())
+            .map(|f| sprung_render::Frame { t: self.rec.t[f], positions: self.rec.frame_positions(f) })
+            .collect()
+    }
+}
+
+pub fn load(path: &Path) -> Result<Scene, String> {
+    Scene::from_file(path).map_err(|e| e.to_string())
+}
+
+/// The plan after applying the command-line overrides.
+pub struct Resolved {
+    pub integrator: IntegratorKind,
+    pub dt: f64,
+    pub steps: u64,
+    pub record_every: u64,
+    pub precision: Precision,
+}
+
+pub fn resolve(scene: &Scene, o: &Overrides) -> Result<Resolved, String> {
+    let sim = &scene.simulation;
+    let integrator = match &o.integrator {
+        Some(name) => IntegratorKind::from_name(name).map_err(|e| format!("--integrator: {e}"))?,
+        None => sim.integrator,
+    };
+    let dt = o.dt.unwrap_or(sim.dt);
+    if !(dt.is_finite() && dt > 0.0) {
+        return Err(format!("--dt must be a positive number of seconds, got {dt}"));
+    }
+    let scene_duration = sim.steps as f64 * sim.dt;
+    let steps = match (o.steps, o.duration) {
+        (Some(s), _) => s,
+        (None, Some(d)) if d.is_finite() && d > 0.0 => (d / dt - 1e-9).ceil() as u64,
+        (None, Some(d)) => return Err(format!("--duration must be a positive number of seconds, got {d}")),
+        (None, None) if o.dt.is_some() => (scene_duration / dt - 1e-9).ceil() as u64,
+        (None, None) => sim.steps,
+    };
+    let record_every = o.record_every.unwrap_or(if o.dt.is_some() {
+        // Keep the scene's frame rate when only dt changes.
+        ((sim.record_every as f64 * sim.dt / dt).round() as u64).max(1)
+    } else {
+        sim.record_every
+    });
+    if record_every == 0 {
+        return Err("--record-every must be at least 1".into());
+    }
+    let precision = match o.precision.as_deref() {
+        None => sim.precision,
+        Some("f32") => Precision::F32,
+        Some("f64") => Precision::F64,
+        Some(p) => return Err(format!("--precision: unknown precision '{p}'; expected one of: f32, f64")),
+    };
+    Ok(Resolved { integrator, dt, steps, record_every, precision })
+}
+
+fn execute_in<R: Real>(scene: &Scene, r: &Resolved, quiet: bool) -> Result<Outcome, String> {
+    let mut world = scene.build::<R>().map_err(|e| e.to_string())?;
+    if world.integrator() != r.integrator {
+        world.set_integrator(r.integrator);
+    }
+    if world.dt() != r.dt {
+        world.set_dt(r.dt).map_err(|e| e.to_string())?;
+    }
+    let m = world.model();
+    let topology = Topology {
+        edges: m.springs.a.iter().zip(&m.springs.b).map(|(&a, &b)| [a, b]).collect(),
+        rest_lengths: m.springs.rest_length.iter().map(|l| l.as_f64() as f32).collect(),
+        triangles: m.triangles.clone(),
+        pinned: (0..m.particle_count()).map(|i| m.is_pinned(i)).collect(),
+    };
+    let plan = RunPlan {
+        steps: r.steps,
+        record_every: r.record_every,
+        quiet,
+        label: format!("{} ({})", scene.name, r.integrator),
+    };
+    let rec = simulate(&mut world, &plan);
+    Ok(Outcome { scene: scene.name.clone(), integrator: r.integrator, precision: r.precision, dt: r.dt, rec, topology })
+}
+
+/// Runs a scene as resolved.
+pub fn execute(scene: &Scene, r: &Resolved, quiet: bool) -> Result<Outcome, String> {
+    match r.precision {
+        Precision::F32 => execute_in::<f32>(scene, r, quiet),
+        Precision::F64 => execute_in::<f64>(scene, r, quiet),
+    }
+}
+
+pub fn default_out(scene: &Scene) -> PathBuf {
+    PathBuf::from("out").join(&scene.name)
+}
+
+/// Writes trajectory.npz, energy.csv, energy.png and summary.json into `dir`.
+pub fn write_outputs(dir: &Path, o: &Outcome) -> Result<Vec<PathBuf>, String> {
+    let rec = &o.rec;
+    let f = rec.frames();
+    let dtype = if o.precision == Precision::F32 { npz::Dtype::F32 } else { npz::Dtype::F64 };
+    let npz_path = dir.join("trajectory.npz");
+    output::write_atomic(&npz_path, |w| {
+        let mut buf = std::io::Cursor::new(Vec::new());
+        npz::write_npz(
+            &mut buf,
+            &[
+                npz::Array { name: "t", shape: vec![f], data: &rec.t, dtype: npz::Dtype::F64 },
+                npz::Array { name: "positions", shape: vec![f, rec.n, 3], data: &rec.positions, dtype },
+                npz::Array { name: "velocities", shape: vec![f, rec.n, 3], data: &rec.velocities, dtype },
+            ],
+        )?;
+        w.write_all(&buf.into_inner())
+    })?;
+    let csv_path = dir.join("energy.csv");
+    output::write_atomic(&csv_path, |w| csv::write_energy(w, &rec.energy, rec.adds_energy))?;
+    let png_path = dir.join("energy.png");
+    let (t, series) = energy_series(rec);
+    sprung_render::plot_series(&png_path, &format!("{} — {} ({})", o.scene, o.integrator, o.precision_name()), &t, &series)
+        .map_err(|e| e.to_string())?;
+    let json_path = dir.join("summary.json");
+    let summary = o.summary();
+    output::write_atomic(&json_path, |w| {
+        serde_json::to_writer_pretty(&mut *w, &summary).map_err(std::io::Error::other)?;
+        writeln!(w)
+    })?;
+    Ok(vec![npz_path, csv_path, png_path, json_path])
+}
+
+/// The energy curves of a recording: kinetic, each potential, total, dissipated (injected).
+pub fn energy_series(rec: &Recording) -> (Vec<f64>, Vec<sprung_render::Series>) {
+    let t: Vec<f64> = rec.energy.iter().map(|e| e.t).collect();
+    let mut series = vec![sprung_render::Series { name: "kinetic".into(), values: rec.energy.iter().map(|e| e.kinetic).collect() }];
+    if let Some(first) = rec.energy.first() {
+        for (k, (name, _)) in first.potential.iter().enumerate() {
+            series.push(sprung_render::Series {
+                name: format!("{name} potential"),
+                values: rec.energy.iter().map(|e| e.potential.get(k).map_or(f64::NAN, |p| p.1)).collect(),
+            });
+        }
+    }
+    series.push(sprung_render::Series { name: "total".into(), values: rec.energy.iter().map(|e| e.total).collect() });
+    series.push(sprung_render::Series { name: "dissipated".into(), values: rec.energy.iter().map(|e| e.dissipated).collect() });
+    if rec.adds_energy {
+        series.push(sprung_render::Series { name: "injected".into(), values: rec.energy.iter().map(|e| e.injected).collect() });
+    }
+    (t, series)
+}
+
+/// Prints where the files went.
+pub fn print_files(files: &[PathBuf]) {
+    for f in files {
+        println!("  wrote {}", f.display());
+    }
+}
+

@@ -1,0 +1,125 @@
+//! `sprung`: run, draw, check and compare scenes from the command line.
+
+mod commands;
+mod output;
+mod sim;
+
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// A particle and mass-spring physics engine.
+#[derive(Parser)]
+#[command(name = "sprung", version, about, long_about = None)]
+struct Cli {
+    /// Worker threads (default: all cores). Results are identical for any count.
+    #[arg(long, global = true)]
+    threads: Option<usize>,
+    /// No progress bar.
+    #[arg(long, short, global = true)]
+    quiet: bool,
+    #[command(subcommand)]
+    command: Command,
+}
+
+/// What to run instead of what the scene says.
+#[derive(clap::Args, Clone, Debug, Default)]
+pub struct Overrides {
+    /// Integrator: euler, symplectic_euler, leapfrog, velocity_verlet, verlet, rk4.
+    #[arg(long)]
+    pub integrator: Option<String>,
+    /// Time step, seconds (the duration is kept).
+    #[arg(long, allow_negative_numbers = true)]
+    pub dt: Option<f64>,
+    /// Number of steps.
+    #[arg(long, conflicts_with = "duration")]
+    pub steps: Option<u64>,
+    /// Simulated duration, seconds.
+    #[arg(long, allow_negative_numbers = true)]
+    pub duration: Option<f64>,
+    /// Steps between recorded frames.
+    #[arg(long)]
+    pub record_every: Option<u64>,
+    /// Precision: f32 or f64.
+    #[arg(long)]
+    pub precision: Option<String>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a scene; write trajectory.npz, energy.csv, energy.png and summary.json.
+    Run {
+        /// The scene file (TOML).
+        scene: PathBuf,
+        #[command(flatten)]
+        overrides: Overrides,
+        /// Output folder (default out/<scene name>/).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Run the built-in demo (a cloth pinned at two corners) and write demo.gif too.
+    Demo {
+        /// Output folder (default out/demo/).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Draw a scene: an animated GIF, or the last frame as PNG.
+    Render {
+        /// The scene file (TOML).
+        scene: PathBuf,
+        #[command(flatten)]
+        overrides: Overrides,
+        /// Output file, .gif or .png (default out/<scene name>/<scene name>.gif).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Validate a scene and print what it contains.
+    Check {
+        /// The scene file (TOML).
+        scene: PathBuf,
+    },
+    /// Run a scene with several integrators; print a table and write compare.png.
+    Compare {
+        /// The scene file (TOML).
+        scene: PathBuf,
+        /// Comma-separated integrator names.
+        #[arg(long, default_value = "euler,symplectic_euler,leapfrog,velocity_verlet,verlet,rk4")]
+        integrators: String,
+        #[command(flatten)]
+        overrides: Overrides,
+        /// Output folder (default out/<scene name>/).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    if let Some(n) = cli.threads {
+        if n == 0 {
+            eprintln!("error: --threads must be at least 1");
+            return ExitCode::from(1);
+        }
+        if let Err(e) = rayon::ThreadPoolBuilder::new().num_threads(n).build_global() {
+            eprintln!("error: cannot start {n} threads: {e}");
+            return ExitCode::from(1);
+        }
+    }
+    let quiet = cli.quiet || std::env::var_os("CI").is_some();
+    let result = match cli.command {
+        Command::Run { scene, overrides, out } => commands::run::run(&scene, &overrides, out, quiet),
+        Command::Demo { out } => commands::demo::run(out, quiet),
+        Command::Render { scene, overrides, out } => commands::render::run(&scene, &overrides, out, quiet),
+        Command::Check { scene } => commands::check::run(&scene),
+        Command::Compare { scene, integrators, overrides, out } => {
+            commands::compare::run(&scene, &integrators, &overrides, out, quiet)
+        }
+    };
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(1)
+        }
+    }
+}

@@ -1,0 +1,97 @@
+//! summary.json and the table printed at the end of a run.
+
+use crate::sim::Recording;
+use serde::Serialize;
+
+/// What summary.json holds.
+#[derive(Serialize)]
+pub struct Summary {
+    /// Scene name.
+    pub scene: String,
+    /// Integrator name.
+    pub integrator: String,
+    /// `f32` or `f64`.
+    pub precision: String,
+    /// Step, seconds.
+    pub dt: f64,
+    /// Steps run.
+    pub steps: u64,
+    /// Simulated time reached, seconds.
+    pub simulated_seconds: f64,
+    /// Frames recorded.
+    pub frames: usize,
+    /// Particles.
+    pub particles: usize,
+    /// Springs.
+    pub springs: usize,
+    /// Threads in the pool.
+    pub threads: usize,
+    /// Wall time spent stepping, seconds.
+    pub wall_seconds: f64,
+    /// Steps per wall second.
+    pub steps_per_second: f64,
+    /// Relative drift of total + dissipated − injected from start to end.
+    pub energy_drift: f64,
+    /// Largest relative error of that balance during the run.
+    pub max_energy_error: f64,
+    /// Joules: the energy scale the relative figures use.
+    pub energy_scale: f64,
+    /// A warning when the energy grew although nothing adds energy.
+    pub energy_warning: Option<String>,
+    /// `ok`, or `unstable` when the run stopped early.
+    pub status: String,
+    /// Why it stopped early.
+    pub error: Option<String>,
+}
+
+impl Summary {
+    /// The summary of a recording.
+    pub fn new(scene: &str, integrator: &str, precision: &str, dt: f64, springs: usize, rec: &Recording) -> Self {
+        let stats = rec.energy_stats();
+        Self {
+            scene: scene.to_string(),
+            integrator: integrator.to_string(),
+            precision: precision.to_string(),
+            dt,
+            steps: rec.steps,
+            simulated_seconds: rec.t.last().copied().unwrap_or(0.0),
+            frames: rec.frames(),
+            particles: rec.n,
+            springs,
+            threads: rayon::current_num_threads(),
+            wall_seconds: rec.wall_seconds,
+            steps_per_second: if rec.wall_seconds > 0.0 { rec.steps as f64 / rec.wall_seconds } else { 0.0 },
+            energy_drift: stats.drift,
+            max_energy_error: stats.max_error,
+            energy_scale: stats.scale,
+            energy_warning: rec.growth.as_ref().map(|g| g.to_string()),
+            status: if rec.error.is_some() { "unstable".into() } else { "ok".into() },
+            error: rec.error.clone(),
+        }
+    }
+
+    /// A short table for the terminal.
+    pub fn table(&self) -> String {
+        let rows = [
+            ("scene", self.scene.clone()),
+            ("integrator", format!("{} ({})", self.integrator, self.precision)),
+            ("particles / springs", format!("{} / {}", self.particles, self.springs)),
+            ("steps", format!("{} x dt = {} s -> t = {:.4} s", self.steps, self.dt, self.simulated_seconds)),
+            ("frames", self.frames.to_string()),
+            ("wall time", format!("{:.3} s ({:.0} steps/s, {} threads)", self.wall_seconds, self.steps_per_second, self.threads)),
+            ("energy drift", format!("{:+.3e} (max error {:.3e}, scale {:.3e} J)", self.energy_drift, self.max_energy_error, self.energy_scale)),
+            ("status", self.status.clone()),
+        ];
+        let mut s = String::new();
+        for (k, v) in rows {
+            s.push_str(&format!("  {k:<20} {v}\n"));
+        }
+        if let Some(w) = &self.energy_warning {
+            s.push_str(&format!("  warning: {w}\n"));
+        }
+        if let Some(e) = &self.error {
+            s.push_str(&format!("  error: {e}\n"));
+        }
+        s
+    }
+}

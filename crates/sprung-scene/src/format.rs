@@ -1,0 +1,253 @@
+//! The parsed scene: what a scene file describes, checked, before it becomes a `World`.
+//!
+//! Bodies reuse the engine's own descriptions (`sprung::Particle`, `RopeDesc`, `ClothDesc`);
+//! particle indices are global: `[[particles]]` first, then ropes, then cloths, each in
+//! file order.
+
+use std::path::PathBuf;
+
+use sprung::{
+    ClothDesc, Discontinuity, IntegratorKind, Particle, RopeDesc, SpringParams, VelocityDamping,
+};
+
+use crate::spans::Loc;
+
+/// Floating-point precision the scene asks to be run in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Precision {
+    /// `f32`: games, pictures.
+    F32,
+    /// `f64`: studies, comparisons with closed forms.
+    F64,
+}
+
+impl Precision {
+    /// The names used in scene files.
+    pub const NAMES: [&'static str; 2] = ["f32", "f64"];
+
+    /// `"f32"` or `"f64"`.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Precision::F32 => "f32",
+            Precision::F64 => "f64",
+        }
+    }
+}
+
+/// The `[simulation]` table.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Simulation {
+    /// Time-stepping method.
+    pub integrator: IntegratorKind,
+    /// Fixed step, seconds (> 0).
+    pub dt: f64,
+    /// Number of steps to run (from `steps`, or `duration / dt` rounded up).
+    pub steps: u64,
+    /// Steps between recorded frames (>= 1).
+    pub record_every: u64,
+    /// Precision to run in.
+    pub precision: Precision,
+    /// Velocity damping (`VelocityDamping::None` when not given).
+    pub damping: VelocityDamping,
+}
+
+impl Simulation {
+    /// Simulated time of the whole run, seconds: `steps · dt`.
+    #[must_use]
+    pub fn duration(&self) -> f64 {
+        self.steps as f64 * self.dt
+    }
+}
+
+/// One `[[springs]]` entry.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SpringSpec {
+    /// First particle (global index).
+    pub a: usize,
+    /// Second particle (global index).
+    pub b: usize,
+    /// Stiffness (N/m) and damping (N·s/m).
+    pub params: SpringParams,
+    /// Rest length, metres; `None`: the initial distance.
+    pub rest_length: Option<f64>,
+}
+
+/// The particles a control force or an event acts on.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Target {
+    /// Global particle indices.
+    pub particles: Vec<u32>,
+    /// How the file named them, for summaries (`body 'cloth'`, `particles [3, 4]`).
+    pub description: String,
+}
+
+/// How a control force varies in time.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ControlSpec {
+    /// A constant force, newtons.
+    Constant([f64; 3]),
+    /// `(t, force)` keys, times strictly increasing, linear in between.
+    Keyframes(Vec<(f64, [f64; 3])>),
+}
+
+/// One `[[forces]]` entry.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ForceSpec {
+    /// Uniform gravity, acceleration `g` in m/s².
+    Gravity {
+        /// Acceleration, m/s².
+        g: [f64; 3],
+    },
+    /// Drag f = −linear·v − quadratic·|v|·v.
+    Drag {
+        /// N·s/m.
+        linear: f64,
+        /// N·s²/m².
+        quadratic: f64,
+    },
+    /// A control force on some particles (each gets the whole force).
+    Control {
+        /// Which particles.
+        target: Target,
+        /// The force.
+        profile: ControlSpec,
+    },
+}
+
+/// One `[[events]]` entry: an impulse or teleport at a time.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EventSpec {
+    /// When, seconds.
+    pub time: f64,
+    /// Which particles.
+    pub target: Target,
+    /// Impulse J (N·s, each particle) or teleport offset d (m).
+    pub what: Discontinuity,
+}
+
+/// Places in the file of each part, for errors the engine finds at build time.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub(crate) struct Locs {
+    pub simulation: Loc,
+    pub dt: Loc,
+    pub damping: Loc,
+    pub particles: Vec<Loc>,
+    pub springs: Vec<Loc>,
+    pub ropes: Vec<Loc>,
+    pub cloths: Vec<Loc>,
+    pub forces: Vec<Loc>,
+    pub events: Vec<Loc>,
+}
+
+/// A scene: the simulation settings and everything in it, validated.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scene {
+    /// Scene name (default: the file stem).
+    pub name: String,
+    /// The file it was read from, if any.
+    pub source: Option<PathBuf>,
+    /// Integrator, step, length of the run, output, precision, damping.
+    pub simulation: Simulation,
+    /// `[[particles]]`, global indices 0..
+    pub particles: Vec<Particle>,
+    /// `[[springs]]`.
+    pub springs: Vec<SpringSpec>,
+    /// `[[ropes]]`.
+    pub ropes: Vec<RopeDesc>,
+    /// `[[cloths]]`.
+    pub cloths: Vec<ClothDesc>,
+    /// `[[forces]]`, in file order.
+    pub forces: Vec<ForceSpec>,
+    /// `[[events]]`, in file order.
+    pub events: Vec<EventSpec>,
+    /// What the file is called in messages.
+    pub(crate) origin: String,
+    pub(crate) locs: Locs,
+}
+
+/// Spring counts of one body by family: (structural, shear, bending).
+pub(crate) fn rope_springs(r: &RopeDesc) -> (usize, usize, usize) {
+    (
+        r.segments,
+        0,
+        if r.bending.is_some() {
+            r.segments - 1
+        } else {
+            0
+        },
+    )
+}
+
+/// Spring counts of a cloth by family: (structural, shear, bending).
+pub(crate) fn cloth_springs(c: &ClothDesc) -> (usize, usize, usize) {
+    let (w, h) = (c.width, c.height);
+    let structural = (w - 1) * h + w * (h - 1);
+    let shear = if c.shear.is_some() {
+        2 * (w - 1) * (h - 1)
+    } else {
+        0
+    };
+    let bending = if c.bending.is_some() {
+        (w - 2) * h + w * (h - 2)
+    } else {
+        0
+    };
+    (structural, shear, bending)
+}
+
+impl Scene {
+    /// What the scene file is called in messages (the path, or the `origin` given).
+    #[must_use]
+    pub fn origin(&self) -> &str {
+        &self.origin
+    }
+
+    /// Number of particles the scene makes.
+    #[must_use]
+    pub fn particle_count(&self) -> usize {
+        self.particles.len()
+            + self.ropes.iter().map(|r| r.segments + 1).sum::<usize>()
+            + self
+                .cloths
+                .iter()
+                .map(|c| c.width * c.height)
+                .sum::<usize>()
+    }
+
+    /// Number of springs the scene makes.
+    #[must_use]
+    pub fn spring_count(&self) -> usize {
+        let (s, h, b) = self.springs_by_family();
+        self.springs.len() + s + h + b
+    }
+
+    /// Springs of ropes and cloths by family: (structural, shear, bending); the
+    /// `[[springs]]` (family custom) are not counted here.
+    #[must_use]
+    pub fn springs_by_family(&self) -> (usize, usize, usize) {
+        let all = self
+            .ropes
+            .iter()
+            .map(rope_springs)
+            .chain(self.cloths.iter().map(cloth_springs));
+        all.fold((0, 0, 0), |(a, b, c), (x, y, z)| (a + x, b + y, c + z))
+    }
+
+    /// Number of pinned particles.
+    #[must_use]
+    pub fn pinned_count(&self) -> usize {
+        let ropes = self
+            .ropes
+            .iter()
+            .map(|r| usize::from(r.pin_start) + usize::from(r.pin_end));
+        let mut cloth_pins = 0;
+        for c in &self.cloths {
+            let mut p = c.pins.clone();
+            p.sort_unstable();
+            p.dedup();
+            cloth_pins += p.len();
+        }
+        self.particles.iter().filter(|p| p.pinned).count() + ropes.sum::<usize>() + cloth_pins
+    }
+}
