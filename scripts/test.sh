@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Every test of sprung, from a fresh checkout: formatting, lints, the Rust test suites of
-# every crate (physics tests run in f64 and f32), the command line end to end.
+# Every test of sprung, from a fresh checkout: formatting, lints (clippy --all-targets also
+# type-checks the benches), the Rust test suites of every crate (physics tests run in f64
+# and f32), the command line end to end, and the docs.
 # Usage: bash scripts/test.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -18,6 +19,3 @@ cargo test --workspace --locked
 
 step "rustdoc builds without warnings"
 RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --locked --quiet
-
-step "criterion benches compile"
-cargo bench --workspace --locked --no-run --quiet

@@ -83,7 +83,10 @@ enum Command {
         /// The scene file (TOML).
         scene: PathBuf,
         /// Comma-separated integrator names.
-        #[arg(long, default_value = "euler,symplectic_euler,leapfrog,velocity_verlet,verlet,rk4")]
+        #[arg(
+            long,
+            default_value = "euler,symplectic_euler,leapfrog,velocity_verlet,verlet,rk4"
+        )]
         integrators: String,
         #[command(flatten)]
         overrides: Overrides,
@@ -100,20 +103,34 @@ fn main() -> ExitCode {
             eprintln!("error: --threads must be at least 1");
             return ExitCode::from(1);
         }
-        if let Err(e) = rayon::ThreadPoolBuilder::new().num_threads(n).build_global() {
+        if let Err(e) = rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global()
+        {
             eprintln!("error: cannot start {n} threads: {e}");
             return ExitCode::from(1);
         }
     }
     let quiet = cli.quiet || std::env::var_os("CI").is_some();
     let result = match cli.command {
-        Command::Run { scene, overrides, out } => commands::run::run(&scene, &overrides, out, quiet),
+        Command::Run {
+            scene,
+            overrides,
+            out,
+        } => commands::run::run(&scene, &overrides, out, quiet),
         Command::Demo { out } => commands::demo::run(out, quiet),
-        Command::Render { scene, overrides, out } => commands::render::run(&scene, &overrides, out, quiet),
+        Command::Render {
+            scene,
+            overrides,
+            out,
+        } => commands::render::run(&scene, &overrides, out, quiet),
         Command::Check { scene } => commands::check::run(&scene),
-        Command::Compare { scene, integrators, overrides, out } => {
-            commands::compare::run(&scene, &integrators, &overrides, out, quiet)
-        }
+        Command::Compare {
+            scene,
+            integrators,
+            overrides,
+            out,
+        } => commands::compare::run(&scene, &integrators, &overrides, out, quiet),
     };
     match result {
         Ok(code) => code,

@@ -36,7 +36,9 @@ impl Recording {
     /// Positions of frame `f` as f32 triples (for drawing).
     pub fn frame_positions(&self, f: usize) -> Vec<[f32; 3]> {
         let s = &self.positions[f * self.n * 3..(f + 1) * self.n * 3];
-        s.chunks_exact(3).map(|p| [p[0] as f32, p[1] as f32, p[2] as f32]).collect()
+        s.chunks_exact(3)
+            .map(|p| [p[0] as f32, p[1] as f32, p[2] as f32])
+            .collect()
     }
     /// Energy figures of the run.
     pub fn energy_stats(&self) -> EnergyStats {
@@ -59,7 +61,9 @@ pub struct EnergyStats {
 impl EnergyStats {
     /// Figures for a sequence of reports.
     pub fn of(rows: &[EnergyReport]) -> Self {
-        let Some(first) = rows.first() else { return Self::default() };
+        let Some(first) = rows.first() else {
+            return Self::default();
+        };
         let mut scale: f64 = 0.0;
         for r in rows {
             scale = scale.max(r.kinetic.abs());
@@ -69,11 +73,23 @@ impl EnergyStats {
                 }
             }
         }
-        let scale = if scale > 0.0 { scale } else { first.total.abs().max(f64::MIN_POSITIVE) };
+        let scale = if scale > 0.0 {
+            scale
+        } else {
+            first.total.abs().max(f64::MIN_POSITIVE)
+        };
         let b0 = first.balance();
-        let max_error = rows.iter().map(|r| (r.balance() - b0).abs()).fold(0.0, f64::max) / scale;
+        let max_error = rows
+            .iter()
+            .map(|r| (r.balance() - b0).abs())
+            .fold(0.0, f64::max)
+            / scale;
         let drift = (rows.last().map_or(b0, EnergyReport::balance) - b0) / scale;
-        Self { drift, max_error, scale }
+        Self {
+            drift,
+            max_error,
+            scale,
+        }
     }
 }
 
@@ -91,9 +107,15 @@ pub struct RunPlan {
 
 fn record<R: Real>(world: &mut World<R>, rec: &mut Recording, monitor: &mut EnergyMonitor) {
     rec.t.push(world.time());
-    rec.positions.extend(world.positions().iter().flat_map(|&p| sprung::real::to_f64::<R>(p)));
+    rec.positions.extend(
+        world
+            .positions()
+            .iter()
+            .flat_map(|&p| sprung::real::to_f64::<R>(p)),
+    );
     let v = world.velocities();
-    rec.velocities.extend(v.iter().flat_map(|&p| sprung::real::to_f64::<R>(p)));
+    rec.velocities
+        .extend(v.iter().flat_map(|&p| sprung::real::to_f64::<R>(p)));
     let e = world.energy();
     if !world.adds_energy() && rec.growth.is_none() {
         rec.growth = monitor.observe(&e);
@@ -122,7 +144,9 @@ pub fn simulate<R: Real>(world: &mut World<R>, plan: &RunPlan) -> Recording {
         ProgressBar::hidden()
     } else {
         let b = ProgressBar::with_draw_target(Some(plan.steps), ProgressDrawTarget::stderr());
-        if let Ok(style) = ProgressStyle::with_template("{prefix} [{bar:40.cyan/blue}] {pos}/{len} steps {per_sec} eta {eta}") {
+        if let Ok(style) = ProgressStyle::with_template(
+            "{prefix} [{bar:40.cyan/blue}] {pos}/{len} steps {per_sec} eta {eta}",
+        ) {
             b.set_style(style.progress_chars("=> "));
         }
         b.set_prefix(plan.label.clone());

@@ -30,15 +30,31 @@ fn npz_arrays(path: &Path) -> Vec<(String, String, Vec<usize>, Vec<u8>)> {
     let mut out = Vec::new();
     for k in 0..zip.len() {
         let mut entry = zip.by_index(k).expect("entry");
-        let name = entry.name().expect("entry name").trim_end_matches(".npy").to_string();
+        let name = entry
+            .name()
+            .expect("entry name")
+            .trim_end_matches(".npy")
+            .to_string();
         let mut bytes = Vec::new();
         entry.read_to_end(&mut bytes).expect("entry reads");
         assert_eq!(&bytes[..6], b"\x93NUMPY", "{name} is an npy array");
         let hlen = u16::from_le_bytes([bytes[8], bytes[9]]) as usize;
         let header = String::from_utf8_lossy(&bytes[10..10 + hlen]).to_string();
-        let descr = header.split("'descr': '").nth(1).and_then(|s| s.split('\'').next()).unwrap().to_string();
-        let shape_txt = header.split("'shape': (").nth(1).and_then(|s| s.split(')').next()).unwrap();
-        let shape: Vec<usize> = shape_txt.split(',').filter_map(|s| s.trim().parse().ok()).collect();
+        let descr = header
+            .split("'descr': '")
+            .nth(1)
+            .and_then(|s| s.split('\'').next())
+            .unwrap()
+            .to_string();
+        let shape_txt = header
+            .split("'shape': (")
+            .nth(1)
+            .and_then(|s| s.split(')').next())
+            .unwrap();
+        let shape: Vec<usize> = shape_txt
+            .split(',')
+            .filter_map(|s| s.trim().parse().ok())
+            .collect();
         out.push((name, descr, shape, bytes[10 + hlen..].to_vec()));
     }
     out
@@ -48,16 +64,34 @@ fn npz_arrays(path: &Path) -> Vec<(String, String, Vec<usize>, Vec<u8>)> {
 fn demo_writes_every_file_with_the_stated_shapes() {
     let dir = tmp("demo");
     let o = sprung(&["--quiet", "demo", "--out", dir.to_str().unwrap()]);
-    assert!(o.status.success(), "demo failed: {}", String::from_utf8_lossy(&o.stderr));
-    for f in ["trajectory.npz", "energy.csv", "energy.png", "summary.json", "demo.gif"] {
+    assert!(
+        o.status.success(),
+        "demo failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    for f in [
+        "trajectory.npz",
+        "energy.csv",
+        "energy.png",
+        "summary.json",
+        "demo.gif",
+    ] {
         let p = dir.join(f);
-        assert!(p.metadata().map(|m| m.len() > 0).unwrap_or(false), "{f} missing or empty");
+        assert!(
+            p.metadata().map(|m| m.len() > 0).unwrap_or(false),
+            "{f} missing or empty"
+        );
     }
     // No temporary files are left behind.
-    let leftovers: Vec<_> = std::fs::read_dir(&dir).unwrap().filter_map(|e| e.ok()).filter(|e| e.file_name().to_string_lossy().contains(".tmp-")).collect();
+    let leftovers: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().contains(".tmp-"))
+        .collect();
     assert!(leftovers.is_empty());
 
-    let summary: serde_json::Value = serde_json::from_slice(&std::fs::read(dir.join("summary.json")).unwrap()).unwrap();
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("summary.json")).unwrap()).unwrap();
     let n = summary["particles"].as_u64().unwrap() as usize;
     let frames = summary["frames"].as_u64().unwrap() as usize;
     assert!(n >= 100, "the demo has a few hundred particles, got {n}");
@@ -65,7 +99,12 @@ fn demo_writes_every_file_with_the_stated_shapes() {
     assert_eq!(summary["status"], "ok");
 
     let arrays = npz_arrays(&dir.join("trajectory.npz"));
-    let get = |name: &str| arrays.iter().find(|a| a.0 == name).unwrap_or_else(|| panic!("no array {name}"));
+    let get = |name: &str| {
+        arrays
+            .iter()
+            .find(|a| a.0 == name)
+            .unwrap_or_else(|| panic!("no array {name}"))
+    };
     assert_eq!(get("t").2, vec![frames]);
     assert_eq!(get("positions").2, vec![frames, n, 3]);
     assert_eq!(get("velocities").2, vec![frames, n, 3]);
@@ -79,13 +118,19 @@ fn demo_writes_every_file_with_the_stated_shapes() {
     let width = if pos.1 == "<f4" { 4 } else { 8 };
     let y = |f: usize, i: usize| -> f64 {
         let off = ((f * n + i) * 3 + 1) * width;
-        if width == 4 { f32::from_le_bytes(pos.3[off..off + 4].try_into().unwrap()) as f64 } else { f64::from_le_bytes(pos.3[off..off + 8].try_into().unwrap()) }
+        if width == 4 {
+            f32::from_le_bytes(pos.3[off..off + 4].try_into().unwrap()) as f64
+        } else {
+            f64::from_le_bytes(pos.3[off..off + 8].try_into().unwrap())
+        }
     };
     let mean = |f: usize| (0..n).map(|i| y(f, i)).sum::<f64>() / n as f64;
     assert!(mean(frames - 1) < mean(0) - 0.05, "the cloth should fall");
 
     // The GIF is an animation.
-    let mut decoder = gif::DecodeOptions::new().read_info(std::fs::File::open(dir.join("demo.gif")).unwrap()).unwrap();
+    let mut decoder = gif::DecodeOptions::new()
+        .read_info(std::fs::File::open(dir.join("demo.gif")).unwrap())
+        .unwrap();
     let mut count = 0;
     while decoder.read_next_frame().unwrap().is_some() {
         count += 1;
@@ -97,7 +142,12 @@ fn demo_writes_every_file_with_the_stated_shapes() {
     let mut lines = csv.lines();
     let header = lines.next().unwrap();
     assert!(header.starts_with("t,kinetic,"), "{header}");
-    assert!(header.contains("gravity") && header.contains("spring") && header.contains(",total,dissipated"), "{header}");
+    assert!(
+        header.contains("gravity")
+            && header.contains("spring")
+            && header.contains(",total,dissipated"),
+        "{header}"
+    );
     assert_eq!(lines.count(), frames);
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -108,9 +158,22 @@ fn same_scene_gives_identical_files_for_any_thread_count() {
     let mut outputs = Vec::new();
     for (k, threads) in ["1", "2", "2"].iter().enumerate() {
         let dir = tmp(&format!("det{k}"));
-        let o = sprung(&["--quiet", "--threads", threads, "run", scene, "--steps", "300", "--out", dir.to_str().unwrap()]);
+        let o = sprung(&[
+            "--quiet",
+            "--threads",
+            threads,
+            "run",
+            scene,
+            "--steps",
+            "300",
+            "--out",
+            dir.to_str().unwrap(),
+        ]);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        outputs.push((std::fs::read(dir.join("trajectory.npz")).unwrap(), std::fs::read(dir.join("energy.csv")).unwrap()));
+        outputs.push((
+            std::fs::read(dir.join("trajectory.npz")).unwrap(),
+            std::fs::read(dir.join("energy.csv")).unwrap(),
+        ));
         let _ = std::fs::remove_dir_all(&dir);
     }
     assert!(outputs[0] == outputs[1], "1 and 2 threads differ");
@@ -127,21 +190,38 @@ fn check_describes_a_scene_and_rejects_a_bad_one() {
     let dir = tmp("bad");
     std::fs::create_dir_all(&dir).unwrap();
     let bad = dir.join("bad.toml");
-    std::fs::write(&bad, "[simulation]\nintegrator = \"leapfrg\"\ndt = 0.001\nsteps = 10\n").unwrap();
+    std::fs::write(
+        &bad,
+        "[simulation]\nintegrator = \"leapfrg\"\ndt = 0.001\nsteps = 10\n",
+    )
+    .unwrap();
     let o = sprung(&["check", bad.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(1));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("bad.toml:2:"), "names file and line: {err}");
-    assert!(err.contains("leapfrg") && err.contains("symplectic_euler") && err.contains("rk4"), "lists the allowed: {err}");
+    assert!(
+        err.contains("leapfrg") && err.contains("symplectic_euler") && err.contains("rk4"),
+        "lists the allowed: {err}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
 fn bad_command_line_values_are_clear_errors() {
-    let o = sprung(&["run", "scenes/oscillator.toml", "--integrator", "midpoint", "--out", "/tmp/never"]);
+    let o = sprung(&[
+        "run",
+        "scenes/oscillator.toml",
+        "--integrator",
+        "midpoint",
+        "--out",
+        "/tmp/never",
+    ]);
     assert_eq!(o.status.code(), Some(1));
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("unknown integrator 'midpoint'") && err.contains("velocity_verlet"), "{err}");
+    assert!(
+        err.contains("unknown integrator 'midpoint'") && err.contains("velocity_verlet"),
+        "{err}"
+    );
 
     let o = sprung(&["run", "scenes/oscillator.toml", "--dt", "-1"]);
     assert_eq!(o.status.code(), Some(1));
@@ -159,18 +239,34 @@ fn bad_command_line_values_are_clear_errors() {
 #[test]
 fn compare_ranks_the_integrators_on_the_oscillator() {
     let dir = tmp("compare");
-    let o = sprung(&["--quiet", "compare", "scenes/oscillator.toml", "--integrators", "euler,leapfrog,rk4", "--out", dir.to_str().unwrap()]);
+    let o = sprung(&[
+        "--quiet",
+        "compare",
+        "scenes/oscillator.toml",
+        "--integrators",
+        "euler,leapfrog,rk4",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let text = String::from_utf8_lossy(&o.stdout).to_string();
     let row = |name: &str| -> Vec<String> {
-        text.lines().find(|l| l.starts_with(name)).unwrap_or_else(|| panic!("no row {name} in {text}")).split_whitespace().map(String::from).collect()
+        text.lines()
+            .find(|l| l.starts_with(name))
+            .unwrap_or_else(|| panic!("no row {name} in {text}"))
+            .split_whitespace()
+            .map(String::from)
+            .collect()
     };
     let drift = |name: &str| row(name)[1].parse::<f64>().unwrap();
     let pos_err = |name: &str| row(name)[4].parse::<f64>().unwrap();
     // Forward Euler gains energy; leapfrog keeps it; rk4 is the most accurate.
     assert!(drift("euler") > 0.01, "{text}");
     assert!(drift("leapfrog").abs() < 1e-2, "{text}");
-    assert!(pos_err("rk4") < pos_err("leapfrog") && pos_err("leapfrog") < pos_err("euler"), "{text}");
+    assert!(
+        pos_err("rk4") < pos_err("leapfrog") && pos_err("leapfrog") < pos_err("euler"),
+        "{text}"
+    );
     assert!(dir.join("compare.png").exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -179,7 +275,15 @@ fn compare_ranks_the_integrators_on_the_oscillator() {
 fn render_writes_a_png_of_the_last_frame() {
     let dir = tmp("render");
     let png = dir.join("rope.png");
-    let o = sprung(&["--quiet", "render", "scenes/hanging_rope.toml", "--steps", "200", "--out", png.to_str().unwrap()]);
+    let o = sprung(&[
+        "--quiet",
+        "render",
+        "scenes/hanging_rope.toml",
+        "--steps",
+        "200",
+        "--out",
+        png.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let bytes = std::fs::read(&png).unwrap();
     assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
@@ -190,11 +294,32 @@ fn render_writes_a_png_of_the_last_frame() {
 fn a_run_that_blows_up_says_where_and_exits_2() {
     // The oscillator with a step far beyond ω·dt = 2 diverges.
     let dir = tmp("blowup");
-    let o = sprung(&["--quiet", "run", "scenes/oscillator.toml", "--integrator", "symplectic_euler", "--dt", "2.0", "--steps", "5000", "--out", dir.to_str().unwrap()]);
-    assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stdout));
-    let summary: serde_json::Value = serde_json::from_slice(&std::fs::read(dir.join("summary.json")).unwrap()).unwrap();
+    let o = sprung(&[
+        "--quiet",
+        "run",
+        "scenes/oscillator.toml",
+        "--integrator",
+        "symplectic_euler",
+        "--dt",
+        "2.0",
+        "--steps",
+        "5000",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["status"], "unstable");
     let err = summary["error"].as_str().unwrap();
-    assert!(err.contains("unstable at step") && err.contains("particle 1"), "{err}");
+    assert!(
+        err.contains("unstable at step") && err.contains("particle 1"),
+        "{err}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }

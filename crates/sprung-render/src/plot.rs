@@ -344,14 +344,18 @@ pub fn plot_panels(path: &Path, title: &str, panels: &[Panel]) -> Result<(), Ren
         0.05,
     );
     let names = legend_names(panels.iter().map(|p| p.series.as_slice()));
-    let n = panels.len().min(16) as u32;
+    // At most three panels a row, so six integrators read as a 2 × 3 grid.
+    let count = panels.len().min(16);
+    let cols = count.min(3);
+    let rows = count.div_ceil(cols);
     let lw = legend_width(&names);
-    let width = (380 * n + lw).clamp(900, 6400);
-    write_plot(path, (width, PANEL_HEIGHT), |root| {
+    let width = (420 * cols as u32 + lw).clamp(900, 6400);
+    let height = (PANEL_HEIGHT * rows as u32).min(6400);
+    write_plot(path, (width, height), |root| {
         let body = titled(root, title, pt(22.0));
         let split = body.dim_in_pixel().0.saturating_sub(px(lw));
         let (charts, legend_area) = body.split_horizontally(split);
-        let areas = charts.split_evenly((1, panels.len()));
+        let areas = charts.split_evenly((rows, cols));
         for (area, p) in areas.iter().zip(panels) {
             draw_chart(
                 area,

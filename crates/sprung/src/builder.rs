@@ -4,9 +4,9 @@
 //! `finalize` (masses, indices, finiteness) and computes rest lengths from the initial
 //! positions where none is given (physics.md §6).
 
-use crate::error::{finite3, non_negative, positive, Error, Result};
+use crate::error::{Error, Result, finite3, non_negative, positive};
 use crate::model::{Body, BodyKind, Incidence, Model, SpringFamily, SpringParams, Springs};
-use crate::real::{vec3_from, Real};
+use crate::real::{Real, vec3_from};
 use crate::state::State;
 
 /// A particle to add.
@@ -28,7 +28,13 @@ impl Particle {
     /// A free particle of `mass` at rest at `x`, radius 0.
     #[must_use]
     pub fn at(x: [f64; 3], mass: f64) -> Self {
-        Self { x, v: [0.0; 3], mass, radius: 0.0, pinned: false }
+        Self {
+            x,
+            v: [0.0; 3],
+            mass,
+            radius: 0.0,
+            pinned: false,
+        }
     }
     /// The same particle with velocity `v`.
     #[must_use]
@@ -157,7 +163,11 @@ impl ModelBuilder {
         if let Some(p) = self.particles.get_mut(i) {
             p.pinned = true;
         } else if self.error.is_none() {
-            self.error = Some(Error::OutOfRange { what: "pin".into(), index: i, count: self.particles.len() });
+            self.error = Some(Error::OutOfRange {
+                what: "pin".into(),
+                index: i,
+                count: self.particles.len(),
+            });
         }
     }
 
@@ -167,7 +177,13 @@ impl ModelBuilder {
     }
 
     /// Adds a spring between `a` and `b`; `rest_length: None` takes the initial distance.
-    pub fn add_spring(&mut self, a: usize, b: usize, params: SpringParams, rest_length: Option<f64>) -> usize {
+    pub fn add_spring(
+        &mut self,
+        a: usize,
+        b: usize,
+        params: SpringParams,
+        rest_length: Option<f64>,
+    ) -> usize {
         self.add_spring_of(a, b, params, rest_length, SpringFamily::Custom)
     }
 
@@ -187,7 +203,11 @@ impl ModelBuilder {
     }
 
     fn begin_body(&self) -> (usize, usize, usize) {
-        (self.particles.len(), self.spring_ends.len(), self.triangles.len())
+        (
+            self.particles.len(),
+            self.spring_ends.len(),
+            self.triangles.len(),
+        )
     }
 
     fn end_body(&mut self, name: &str, kind: BodyKind, start: (usize, usize, usize)) -> BodyHandle {
@@ -198,7 +218,11 @@ impl ModelBuilder {
             springs: start.1..self.spring_ends.len(),
             triangles: start.2..self.triangles.len(),
         };
-        let handle = BodyHandle { body: self.bodies.len(), particles: body.particles.clone(), springs: body.springs.clone() };
+        let handle = BodyHandle {
+            body: self.bodies.len(),
+            particles: body.particles.clone(),
+            springs: body.springs.clone(),
+        };
         self.bodies.push(body);
         handle
     }
@@ -207,7 +231,10 @@ impl ModelBuilder {
     pub fn rope(&mut self, d: &RopeDesc) -> Result<BodyHandle> {
         let what = |k: &str| format!("rope '{}' {k}", d.name);
         if d.segments < 1 {
-            return Err(Error::invalid(what("segments"), format!("must be at least 1, got {}", d.segments)));
+            return Err(Error::invalid(
+                what("segments"),
+                format!("must be at least 1, got {}", d.segments),
+            ));
         }
         finite3(what("start"), d.start)?;
         finite3(what("end"), d.end)?;
@@ -220,10 +247,22 @@ impl ModelBuilder {
             let s = k as f64 / d.segments as f64;
             let x = [0, 1, 2].map(|c| d.start[c] + (d.end[c] - d.start[c]) * s);
             let pinned = (k == 0 && d.pin_start) || (k == n - 1 && d.pin_end);
-            self.add_particle(Particle { x, v: [0.0; 3], mass: d.particle_mass, radius: d.radius, pinned });
+            self.add_particle(Particle {
+                x,
+                v: [0.0; 3],
+                mass: d.particle_mass,
+                radius: d.radius,
+                pinned,
+            });
         }
         for k in 0..n - 1 {
-            self.add_spring_of(first + k, first + k + 1, d.stretch, None, SpringFamily::Structural);
+            self.add_spring_of(
+                first + k,
+                first + k + 1,
+                d.stretch,
+                None,
+                SpringFamily::Structural,
+            );
         }
         if let Some(bend) = d.bending {
             for k in 0..n.saturating_sub(2) {
@@ -240,7 +279,10 @@ impl ModelBuilder {
         if d.width < 2 || d.height < 2 {
             return Err(Error::invalid(
                 what("size"),
-                format!("width and height must be at least 2, got {} x {}", d.width, d.height),
+                format!(
+                    "width and height must be at least 2, got {} x {}",
+                    d.width, d.height
+                ),
             ));
         }
         finite3(what("origin"), d.origin)?;
@@ -261,7 +303,10 @@ impl ModelBuilder {
             if i >= d.width || j >= d.height {
                 return Err(Error::invalid(
                     what("pins"),
-                    format!("pin ({i}, {j}) is outside the {} x {} grid (i < {}, j < {})", d.width, d.height, d.width, d.height),
+                    format!(
+                        "pin ({i}, {j}) is outside the {} x {} grid (i < {}, j < {})",
+                        d.width, d.height, d.width, d.height
+                    ),
                 ));
             }
         }
@@ -273,7 +318,13 @@ impl ModelBuilder {
             for i in 0..w {
                 let (a, b) = (i as f64 * d.spacing, j as f64 * d.spacing);
                 let x = [0, 1, 2].map(|c| d.origin[c] + a * u[c] + b * v[c]);
-                self.add_particle(Particle { x, v: [0.0; 3], mass: d.particle_mass, radius: d.radius, pinned: false });
+                self.add_particle(Particle {
+                    x,
+                    v: [0.0; 3],
+                    mass: d.particle_mass,
+                    radius: d.radius,
+                    pinned: false,
+                });
             }
         }
         for &(i, j) in &d.pins {
@@ -284,10 +335,22 @@ impl ModelBuilder {
         for j in 0..h {
             for i in 0..w {
                 if i + 1 < w {
-                    self.add_spring_of(id(i, j), id(i + 1, j), d.structural, None, SpringFamily::Structural);
+                    self.add_spring_of(
+                        id(i, j),
+                        id(i + 1, j),
+                        d.structural,
+                        None,
+                        SpringFamily::Structural,
+                    );
                 }
                 if j + 1 < h {
-                    self.add_spring_of(id(i, j), id(i, j + 1), d.structural, None, SpringFamily::Structural);
+                    self.add_spring_of(
+                        id(i, j),
+                        id(i, j + 1),
+                        d.structural,
+                        None,
+                        SpringFamily::Structural,
+                    );
                 }
                 if let (Some(s), true) = (d.shear, i + 1 < w && j + 1 < h) {
                     self.add_spring_of(id(i, j), id(i + 1, j + 1), s, None, SpringFamily::Shear);
@@ -295,10 +358,22 @@ impl ModelBuilder {
                 }
                 if let Some(bend) = d.bending {
                     if i + 2 < w {
-                        self.add_spring_of(id(i, j), id(i + 2, j), bend, None, SpringFamily::Bending);
+                        self.add_spring_of(
+                            id(i, j),
+                            id(i + 2, j),
+                            bend,
+                            None,
+                            SpringFamily::Bending,
+                        );
                     }
                     if j + 2 < h {
-                        self.add_spring_of(id(i, j), id(i, j + 2), bend, None, SpringFamily::Bending);
+                        self.add_spring_of(
+                            id(i, j),
+                            id(i, j + 2),
+                            bend,
+                            None,
+                            SpringFamily::Bending,
+                        );
                     }
                 }
             }
@@ -310,7 +385,14 @@ impl ModelBuilder {
                 self.triangles.push([a as u32, c as u32, e as u32]);
             }
         }
-        Ok(self.end_body(&d.name, BodyKind::Cloth { width: w, height: h }, start))
+        Ok(self.end_body(
+            &d.name,
+            BodyKind::Cloth {
+                width: w,
+                height: h,
+            },
+            start,
+        ))
     }
 
     /// Checks everything and packs the model and the initial state (whole-step velocities).
@@ -320,7 +402,10 @@ impl ModelBuilder {
         }
         let n = self.particles.len();
         if n > u32::MAX as usize / 2 {
-            return Err(Error::invalid("particles", format!("at most {} are supported, got {n}", u32::MAX / 2)));
+            return Err(Error::invalid(
+                "particles",
+                format!("at most {} are supported, got {n}", u32::MAX / 2),
+            ));
         }
         let mut mass = Vec::with_capacity(n);
         let mut inv_mass = Vec::with_capacity(n);
@@ -333,18 +418,33 @@ impl ModelBuilder {
             finite3(format!("particle {i} position"), p.x)?;
             finite3(format!("particle {i} velocity"), p.v)?;
             mass.push(R::lit(p.mass));
-            inv_mass.push(if p.pinned { R::zero() } else { R::lit(1.0 / p.mass) });
+            inv_mass.push(if p.pinned {
+                R::zero()
+            } else {
+                R::lit(1.0 / p.mass)
+            });
             radius.push(R::lit(p.radius));
             x.push(vec3_from::<R>(p.x));
-            v.push(if p.pinned { vec3_from::<R>([0.0; 3]) } else { vec3_from::<R>(p.v) });
+            v.push(if p.pinned {
+                vec3_from::<R>([0.0; 3])
+            } else {
+                vec3_from::<R>(p.v)
+            });
         }
         let mut charge = vec![R::zero(); n];
         for &(i, q) in &self.charges {
             if i >= n {
-                return Err(Error::OutOfRange { what: "charge".into(), index: i, count: n });
+                return Err(Error::OutOfRange {
+                    what: "charge".into(),
+                    index: i,
+                    count: n,
+                });
             }
             if !q.is_finite() {
-                return Err(Error::invalid(format!("particle {i} charge"), format!("must be finite, got {q}")));
+                return Err(Error::invalid(
+                    format!("particle {i} charge"),
+                    format!("must be finite, got {q}"),
+                ));
             }
             charge[i] = R::lit(q);
         }
@@ -360,18 +460,27 @@ impl ModelBuilder {
         for (s, &[a, b]) in self.spring_ends.iter().enumerate() {
             for end in [a, b] {
                 if end >= n {
-                    return Err(Error::OutOfRange { what: format!("spring {s} end"), index: end, count: n });
+                    return Err(Error::OutOfRange {
+                        what: format!("spring {s} end"),
+                        index: end,
+                        count: n,
+                    });
                 }
             }
             if a == b {
-                return Err(Error::invalid(format!("spring {s}"), format!("joins particle {a} to itself")));
+                return Err(Error::invalid(
+                    format!("spring {s}"),
+                    format!("joins particle {a} to itself"),
+                ));
             }
             let p = self.spring_params[s];
             non_negative(format!("spring {s} stiffness"), p.stiffness)?;
             non_negative(format!("spring {s} damping"), p.damping)?;
             let pa = self.particles[a].x;
             let pb = self.particles[b].x;
-            let dist = ((pa[0] - pb[0]).powi(2) + (pa[1] - pb[1]).powi(2) + (pa[2] - pb[2]).powi(2)).sqrt();
+            let dist =
+                ((pa[0] - pb[0]).powi(2) + (pa[1] - pb[1]).powi(2) + (pa[2] - pb[2]).powi(2))
+                    .sqrt();
             let rest = self.spring_rest[s].unwrap_or(dist);
             non_negative(format!("spring {s} rest_length"), rest)?;
             springs.a.push(a as u32);
@@ -381,7 +490,16 @@ impl ModelBuilder {
             springs.damping.push(R::lit(p.damping));
         }
         let incidence = Incidence::build(n, &springs.a, &springs.b);
-        let model = Model { mass, inv_mass, radius, charge, springs, incidence, triangles: self.triangles, bodies: self.bodies };
+        let model = Model {
+            mass,
+            inv_mass,
+            radius,
+            charge,
+            springs,
+            incidence,
+            triangles: self.triangles,
+            bodies: self.bodies,
+        };
         Ok((model, State::new(x, v)))
     }
 }

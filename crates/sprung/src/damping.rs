@@ -42,12 +42,15 @@ impl VelocityDamping {
             VelocityDamping::Exact(d) if d.is_finite() && (0.0..1.0).contains(&d) => Ok(()),
             VelocityDamping::Exact(d) => Err(Error::invalid(
                 "damping drag",
-                format!("the exact model loses the fraction `drag` of speed per second, so drag must be in [0, 1), got {d}"),
+                format!(
+                    "the exact model loses the fraction `drag` of speed per second, so drag must be in [0, 1), got {d}"
+                ),
             )),
             VelocityDamping::Linear(d) if d.is_finite() && d >= 0.0 => Ok(()),
-            VelocityDamping::Linear(d) => {
-                Err(Error::invalid("damping drag", format!("must be a finite number >= 0, got {d}")))
-            }
+            VelocityDamping::Linear(d) => Err(Error::invalid(
+                "damping drag",
+                format!("must be a finite number >= 0, got {d}"),
+            )),
         }
     }
 

@@ -28,7 +28,10 @@ impl EnergyReport {
     /// The potential term called `name`, if any.
     #[must_use]
     pub fn potential_term(&self, name: &str) -> Option<f64> {
-        self.potential.iter().find(|(n, _)| n == name).map(|(_, e)| *e)
+        self.potential
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, e)| *e)
     }
 }
 
@@ -79,7 +82,12 @@ impl EnergyMonitor {
     /// A monitor that flags relative growth above `tolerance`.
     #[must_use]
     pub fn new(tolerance: f64) -> Self {
-        Self { tolerance, start: None, scale: 0.0, first_growth: None }
+        Self {
+            tolerance,
+            start: None,
+            scale: 0.0,
+            first_growth: None,
+        }
     }
 
     /// Takes the next report; returns the growth the first time it exceeds the tolerance.
@@ -100,7 +108,11 @@ impl EnergyMonitor {
         let floor = 1e-12 * start.total.abs().max(f64::MIN_POSITIVE);
         let relative = growth / scale.max(floor);
         if self.first_growth.is_none() && growth > 0.0 && relative > self.tolerance {
-            let g = EnergyGrowth { t: r.t, growth, relative };
+            let g = EnergyGrowth {
+                t: r.t,
+                growth,
+                relative,
+            };
             self.first_growth = Some(g.clone());
             return Some(g);
         }

@@ -40,7 +40,9 @@ pub enum Error {
         message: String,
     },
     /// The simulation produced a non-finite value.
-    #[error("simulation became unstable at step {step} (t = {t} s): particle {particle} has a non-finite {quantity}; reduce dt or stiffness (an explicit step needs ω·dt < 2)")]
+    #[error(
+        "simulation became unstable at step {step} (t = {t} s): particle {particle} has a non-finite {quantity}; reduce dt or stiffness (an explicit step needs ω·dt < 2)"
+    )]
     Unstable {
         /// The step at which it was detected.
         step: u64,
@@ -56,7 +58,10 @@ pub enum Error {
 impl Error {
     /// An [`Error::InvalidParameter`].
     pub(crate) fn invalid(what: impl Into<String>, message: impl Into<String>) -> Self {
-        Error::InvalidParameter { what: what.into(), message: message.into() }
+        Error::InvalidParameter {
+            what: what.into(),
+            message: message.into(),
+        }
     }
 }
 
@@ -68,7 +73,10 @@ pub(crate) fn positive(what: impl Into<String>, x: f64) -> Result<()> {
     if x.is_finite() && x > 0.0 {
         Ok(())
     } else {
-        Err(Error::invalid(what, format!("must be a positive finite number, got {x}")))
+        Err(Error::invalid(
+            what,
+            format!("must be a positive finite number, got {x}"),
+        ))
     }
 }
 
@@ -77,7 +85,10 @@ pub(crate) fn non_negative(what: impl Into<String>, x: f64) -> Result<()> {
     if x.is_finite() && x >= 0.0 {
         Ok(())
     } else {
-        Err(Error::invalid(what, format!("must be a finite number >= 0, got {x}")))
+        Err(Error::invalid(
+            what,
+            format!("must be a finite number >= 0, got {x}"),
+        ))
     }
 }
 

@@ -2,7 +2,7 @@
 //! whole fixed steps, caps them per frame so one slow frame cannot make the next slower
 //! (the "spiral of death"), and gives the factor for drawing between the last two states.
 
-use crate::error::{positive, Error, Result};
+use crate::error::{Error, Result, positive};
 
 /// Accumulates frame time into whole fixed steps.
 #[derive(Clone, Debug, PartialEq)]
@@ -33,7 +33,11 @@ impl FixedStepLoop {
         if max_steps_per_frame == 0 {
             return Err(Error::invalid("max_steps_per_frame", "must be at least 1"));
         }
-        Ok(Self { dt, max_steps_per_frame, accumulator: 0.0 })
+        Ok(Self {
+            dt,
+            max_steps_per_frame,
+            accumulator: 0.0,
+        })
     }
 
     /// Time accumulated and not yet stepped, seconds.
@@ -44,7 +48,11 @@ impl FixedStepLoop {
 
     /// Takes a frame's duration (seconds, >= 0; non-finite or negative counts as 0).
     pub fn advance(&mut self, frame_time: f64) -> FrameSteps {
-        let frame_time = if frame_time.is_finite() && frame_time > 0.0 { frame_time } else { 0.0 };
+        let frame_time = if frame_time.is_finite() && frame_time > 0.0 {
+            frame_time
+        } else {
+            0.0
+        };
         self.accumulator += frame_time;
         // A frame time that is a whole number of steps must give that number despite
         // rounding (three frames of dt/3 are one step): allow 1e-9 of a step.
@@ -59,6 +67,10 @@ impl FixedStepLoop {
         if self.accumulator < 1e-9 * self.dt {
             self.accumulator = 0.0;
         }
-        FrameSteps { steps: steps as u32, dropped, alpha: (self.accumulator / self.dt).min(1.0) }
+        FrameSteps {
+            steps: steps as u32,
+            dropped,
+            alpha: (self.accumulator / self.dt).min(1.0),
+        }
     }
 }

@@ -44,6 +44,6 @@ pub use error::{Error, Result};
 pub use fixed_step::{FixedStepLoop, FrameSteps};
 pub use integrators::IntegratorKind;
 pub use model::{Body, BodyKind, Model, SpringFamily, SpringParams, Springs};
-pub use real::{vec3, Real, Vec3, Vector3};
+pub use real::{Real, Vec3, Vector3, vec3};
 pub use state::{State, VelocityLayout};
 pub use world::World;

@@ -21,10 +21,15 @@ where
     if out.len() < PARALLEL_THRESHOLD {
         out.iter_mut().enumerate().for_each(|(i, o)| f(i, o));
     } else {
-        out.par_chunks_mut(CHUNK).enumerate().for_each(|(c, chunk)| {
-            let base = c * CHUNK;
-            chunk.iter_mut().enumerate().for_each(|(k, o)| f(base + k, o));
-        });
+        out.par_chunks_mut(CHUNK)
+            .enumerate()
+            .for_each(|(c, chunk)| {
+                let base = c * CHUNK;
+                chunk
+                    .iter_mut()
+                    .enumerate()
+                    .for_each(|(k, o)| f(base + k, o));
+            });
     }
 }
 
@@ -75,7 +80,12 @@ where
             .enumerate()
             .for_each(|(ci, ((ca, cb), cc))| {
                 let base = ci * CHUNK;
-                for (k, ((x, y), z)) in ca.iter_mut().zip(cb.iter_mut()).zip(cc.iter_mut()).enumerate() {
+                for (k, ((x, y), z)) in ca
+                    .iter_mut()
+                    .zip(cb.iter_mut())
+                    .zip(cc.iter_mut())
+                    .enumerate()
+                {
                     f(base + k, x, y, z);
                 }
             });
@@ -113,6 +123,9 @@ where
     if n < PARALLEL_THRESHOLD {
         (0..n).find(|&i| bad(i))
     } else {
-        (0..n).into_par_iter().with_min_len(CHUNK).find_first(|&i| bad(i))
+        (0..n)
+            .into_par_iter()
+            .with_min_len(CHUNK)
+            .find_first(|&i| bad(i))
     }
 }

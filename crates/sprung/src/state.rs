@@ -9,7 +9,8 @@ pub enum VelocityLayout {
     WholeStep,
     /// The velocity half a step ago, v_{n−1/2} (leapfrog, physics.md §2).
     HalfStepBehind,
-    /// Scratch: the velocity is implicit in `x − x_prev` (verlet, physics.md §2).
+    /// Scratch: the velocity is implicit in `x − x_prev` (verlet, physics.md §2); `v` holds
+    /// only a prediction that velocity-dependent forces use.
     Implicit,
 }
 
@@ -32,7 +33,13 @@ impl<R: Real> State<R> {
     /// A state at t = 0 with whole-step velocities.
     #[must_use]
     pub fn new(x: Vec<Vec3<R>>, v: Vec<Vec3<R>>) -> Self {
-        Self { t: 0.0, x, v, x_prev: Vec::new(), layout: VelocityLayout::WholeStep }
+        Self {
+            t: 0.0,
+            x,
+            v,
+            x_prev: Vec::new(),
+            layout: VelocityLayout::WholeStep,
+        }
     }
     /// Number of particles.
     #[must_use]

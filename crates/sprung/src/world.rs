@@ -10,14 +10,14 @@
 use crate::control::{Control, Discontinuity, ScheduledEvent};
 use crate::damping::VelocityDamping;
 use crate::energy::EnergyReport;
-use crate::error::{finite3, positive, Error, Result};
+use crate::error::{Error, Result, finite3, positive};
 use crate::fixed_step::{FixedStepLoop, FrameSteps};
 use crate::forces::{ControlForce, Force, ForceContext, SpringForces};
 use crate::integrators::{Integrator, IntegratorKind, System};
 use crate::model::Model;
 use crate::parallel;
-use crate::real::{to_f64, vec3_from, Real, Vec3, Vector3};
-use crate::state::State;
+use crate::real::{Real, Vec3, Vector3, to_f64, vec3_from};
+use crate::state::{State, VelocityLayout};
 
 /// Energy bookkeeping between steps.
 #[derive(Clone, Debug, Default)]
@@ -55,19 +55,33 @@ pub struct World<R: Real> {
 
 macro_rules! system {
     ($w:expr) => {
-        System { model: &$w.model, forces: &mut $w.forces, control: &mut $w.control.forces, evaluations: &mut $w.evaluations }
+        System {
+            model: &$w.model,
+            forces: &mut $w.forces,
+            control: &mut $w.control.forces,
+            evaluations: &mut $w.evaluations,
+        }
     };
 }
 
 impl<R: Real> World<R> {
     /// A world stepping `model` from `state` (whole-step velocities) with `integrator` and
     /// fixed step `dt` seconds. The model's springs are its first force.
-    pub fn new(model: Model<R>, state: State<R>, integrator: IntegratorKind, dt: f64) -> Result<Self> {
+    pub fn new(
+        model: Model<R>,
+        state: State<R>,
+        integrator: IntegratorKind,
+        dt: f64,
+    ) -> Result<Self> {
         positive("dt", dt)?;
         if state.len() != model.particle_count() {
             return Err(Error::invalid(
                 "state",
-                format!("has {} particles but the model has {}", state.len(), model.particle_count()),
+                format!(
+                    "has {} particles but the model has {}",
+                    state.len(),
+                    model.particle_count()
+                ),
             ));
         }
         let mut w = Self {
@@ -114,11 +128,17 @@ impl<R: Real> World<R> {
     pub fn schedule(&mut self, event: ScheduledEvent) -> Result<()> {
         self.check_particles("event", &event.particles)?;
         if !event.time.is_finite() {
-            return Err(Error::invalid("event time", format!("must be finite, got {}", event.time)));
+            return Err(Error::invalid(
+                "event time",
+                format!("must be finite, got {}", event.time),
+            ));
         }
         let (Discontinuity::Impulse(d) | Discontinuity::Teleport(d)) = event.what;
         finite3("event vector", d)?;
-        let at = self.control.schedule.partition_point(|e| e.time <= event.time);
+        let at = self
+            .control
+            .schedule
+            .partition_point(|e| e.time <= event.time);
         let at = at.max(self.control.next_event);
         self.control.schedule.insert(at, event);
         Ok(())
@@ -128,7 +148,9 @@ impl<R: Real> World<R> {
     pub fn queue_impulse(&mut self, i: usize, j: [f64; 3]) -> Result<()> {
         self.check_index(i)?;
         finite3("impulse", j)?;
-        self.control.queued.push((i as u32, Discontinuity::Impulse(j)));
+        self.control
+            .queued
+            .push((i as u32, Discontinuity::Impulse(j)));
         Ok(())
     }
 
@@ -136,7 +158,9 @@ impl<R: Real> World<R> {
     pub fn queue_teleport(&mut self, i: usize, d: [f64; 3]) -> Result<()> {
         self.check_index(i)?;
         finite3("teleport", d)?;
-        self.control.queued.push((i as u32, Discontinuity::Teleport(d)));
+        self.control
+            .queued
+            .push((i as u32, Discontinuity::Teleport(d)));
         Ok(())
     }
 
@@ -175,10 +199,15 @@ impl<R: Real> World<R> {
     pub fn step(&mut self) -> Result<()> {
         let dt = R::lit(self.dt);
         let c = self.damping.factor(self.dt);
-        let rates_before = if self.track_energy { Some(self.current_rates()) } else { None };
+        let rates_before = if self.track_energy {
+            Some(self.current_rates())
+        } else {
+            None
+        };
 
         // 1. Integrate (with velocity damping c folded in).
-        self.integrator.step(&mut system!(self), &mut self.state, dt, R::lit(c));
+        self.integrator
+            .step(&mut system!(self), &mut self.state, dt, R::lit(c));
         self.energy.rates = None;
         // 2. Advance time.
         self.steps += 1;
@@ -240,14 +269,20 @@ impl<R: Real> World<R> {
             out.extend_from_slice(&self.state.x);
             return;
         }
-        out.extend(self.x_before.iter().zip(&self.state.x).map(|(&p, &q)| p + (q - p) * a));
+        out.extend(
+            self.x_before
+                .iter()
+                .zip(&self.state.x)
+                .map(|(&p, &q)| p + (q - p) * a),
+        );
     }
 
     /// Changes the fixed step, keeping positions and velocities (physics.md §2).
     pub fn set_dt(&mut self, dt: f64) -> Result<()> {
         positive("dt", dt)?;
         let (old, new) = (R::lit(self.dt), R::lit(dt));
-        self.integrator.change_dt(&mut system!(self), &mut self.state, old, new)?;
+        self.integrator
+            .change_dt(&mut system!(self), &mut self.state, old, new)?;
         self.time_origin = self.state.t;
         self.steps_at_origin = self.steps;
         self.dt = dt;
@@ -277,7 +312,10 @@ impl<R: Real> World<R> {
     pub fn set_positions(&mut self, x: &[Vec3<R>]) -> Result<()> {
         self.check_len("positions", x.len())?;
         if let Some(i) = x.iter().position(|p| !p.is_finite()) {
-            return Err(Error::invalid(format!("position of particle {i}"), "must be finite"));
+            return Err(Error::invalid(
+                format!("position of particle {i}"),
+                "must be finite",
+            ));
         }
         let v = self.velocities();
         self.state.x.copy_from_slice(x);
@@ -290,11 +328,18 @@ impl<R: Real> World<R> {
     pub fn set_velocities(&mut self, v: &[Vec3<R>]) -> Result<()> {
         self.check_len("velocities", v.len())?;
         if let Some(i) = v.iter().position(|p| !p.is_finite()) {
-            return Err(Error::invalid(format!("velocity of particle {i}"), "must be finite"));
+            return Err(Error::invalid(
+                format!("velocity of particle {i}"),
+                "must be finite",
+            ));
         }
         self.state.v.clear();
         self.state.v.extend(v.iter().enumerate().map(|(i, &vi)| {
-            if self.model.inv_mass[i] == R::zero() { Vec3::<R>::ZERO } else { vi }
+            if self.model.inv_mass[i] == R::zero() {
+                Vec3::<R>::ZERO
+            } else {
+                vi
+            }
         }));
         self.restart_from_whole_step();
         Ok(())
@@ -323,7 +368,8 @@ impl<R: Real> World<R> {
     }
     /// Writes whole-step velocities into `out` (length = particle count).
     pub fn velocities_into(&mut self, out: &mut [Vec3<R>]) {
-        self.integrator.velocity(&mut system!(self), &self.state, R::lit(self.dt), out);
+        self.integrator
+            .velocity(&mut system!(self), &self.state, R::lit(self.dt), out);
     }
     /// Simulated time, seconds.
     #[must_use]
@@ -378,7 +424,12 @@ impl<R: Real> World<R> {
     /// The energy now: kinetic, potentials by name, total, dissipated and injected so far.
     pub fn energy(&mut self) -> EnergyReport {
         let kinetic = self.kinetic_energy_of_whole_step();
-        let ctx = ForceContext { model: &self.model, t: self.state.t, x: &self.state.x, v: &self.v_whole };
+        let ctx = ForceContext {
+            model: &self.model,
+            t: self.state.t,
+            x: &self.state.x,
+            v: &self.v_whole,
+        };
         let mut potential: Vec<(String, f64)> = Vec::new();
         for f in &self.forces {
             if let Some(u) = f.potential_energy(&ctx) {
@@ -407,7 +458,8 @@ impl<R: Real> World<R> {
 
     fn restart_from_whole_step(&mut self) {
         let dt = R::lit(self.dt);
-        self.integrator.start(&mut system!(self), &mut self.state, dt);
+        self.integrator
+            .start(&mut system!(self), &mut self.state, dt);
         self.energy.rates = None;
     }
 
@@ -438,7 +490,12 @@ impl<R: Real> World<R> {
             return r;
         }
         self.kinetic_energy_of_whole_step();
-        let ctx = ForceContext { model: &self.model, t: self.state.t, x: &self.state.x, v: &self.v_whole };
+        let ctx = ForceContext {
+            model: &self.model,
+            t: self.state.t,
+            x: &self.state.x,
+            v: &self.v_whole,
+        };
         let mut d = 0.0;
         let mut p = 0.0;
         for f in &self.forces {
@@ -470,8 +527,37 @@ impl<R: Real> World<R> {
     }
 
     fn apply_discontinuities(&mut self, list: &[(u32, Discontinuity)]) {
-        let before = if self.track_energy { Some(self.energy().total) } else { None };
+        let before = if self.track_energy {
+            Some(self.energy().total)
+        } else {
+            None
+        };
         let dt = R::lit(self.dt);
+        let teleports = list
+            .iter()
+            .any(|(_, w)| matches!(w, Discontinuity::Teleport(_)));
+        if teleports && self.state.layout != VelocityLayout::WholeStep {
+            // Leapfrog and verlet store a velocity half a step off, whose link to the
+            // whole-step velocity is the acceleration a(x)·dt/2. A teleport changes x and so
+            // a(x): moving only x (and verlet's p_old) would change the whole-step velocity
+            // by (a_new − a_old)·dt/2. Instead take whole-step velocities, move, and rebuild
+            // the stored state from them at the new positions (physics.md §5).
+            let mut v = self.velocities();
+            for &(i, what) in list {
+                let i = i as usize;
+                match what {
+                    Discontinuity::Impulse(j) => v[i] += vec3_from::<R>(j) * self.model.inv_mass[i],
+                    Discontinuity::Teleport(d) => self.state.x[i] += vec3_from::<R>(d),
+                }
+            }
+            self.state.v = v;
+            self.restart_from_whole_step();
+            if let Some(e0) = before {
+                let e1 = self.energy().total;
+                self.energy.injected += e1 - e0;
+            }
+            return;
+        }
         for &(i, what) in list {
             let i = i as usize;
             if self.model.inv_mass[i] == R::zero() && matches!(what, Discontinuity::Impulse(_)) {
@@ -482,7 +568,10 @@ impl<R: Real> World<R> {
                     let dv = vec3_from::<R>(j) * self.model.inv_mass[i];
                     self.integrator.add_velocity(&mut self.state, i, dv, dt);
                 }
-                Discontinuity::Teleport(d) => self.integrator.teleport(&mut self.state, i, vec3_from::<R>(d)),
+                Discontinuity::Teleport(d) => {
+                    self.integrator
+                        .teleport(&mut self.state, i, vec3_from::<R>(d))
+                }
             }
         }
         self.energy.rates = None;
@@ -501,20 +590,36 @@ impl<R: Real> World<R> {
                 step: self.steps,
                 t: self.state.t,
                 particle: i,
-                quantity: if x[i].is_finite() { "velocity" } else { "position" },
+                quantity: if x[i].is_finite() {
+                    "velocity"
+                } else {
+                    "position"
+                },
             }),
         }
     }
 
     fn check_index(&self, i: usize) -> Result<()> {
         let n = self.model.particle_count();
-        if i < n { Ok(()) } else { Err(Error::OutOfRange { what: "particle".into(), index: i, count: n }) }
+        if i < n {
+            Ok(())
+        } else {
+            Err(Error::OutOfRange {
+                what: "particle".into(),
+                index: i,
+                count: n,
+            })
+        }
     }
 
     fn check_particles(&self, what: &str, list: &[u32]) -> Result<()> {
         let n = self.model.particle_count();
         match list.iter().find(|&&p| p as usize >= n) {
-            Some(&p) => Err(Error::OutOfRange { what: format!("{what} particle"), index: p as usize, count: n }),
+            Some(&p) => Err(Error::OutOfRange {
+                what: format!("{what} particle"),
+                index: p as usize,
+                count: n,
+            }),
             None => Ok(()),
         }
     }
@@ -524,7 +629,10 @@ impl<R: Real> World<R> {
         if len == n {
             Ok(())
         } else {
-            Err(Error::invalid(what, format!("expected {n} vectors (one per particle), got {len}")))
+            Err(Error::invalid(
+                what,
+                format!("expected {n} vectors (one per particle), got {len}"),
+            ))
         }
     }
 }

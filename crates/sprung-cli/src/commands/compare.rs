@@ -2,7 +2,7 @@
 //! integrators, side by side: energy drift, largest energy error, wall time, and where the
 //! scene has a closed-form solution, the position error at the end.
 
-use super::{default_out, energy_series, execute, load, resolve, Outcome};
+use super::{Outcome, default_out, energy_series, execute, load, resolve};
 use crate::Overrides;
 use sprung::IntegratorKind;
 use std::path::{Path, PathBuf};
@@ -17,12 +17,23 @@ fn position_error(scene: &sprung_scene::Scene, o: &Outcome) -> Option<f64> {
     let mut worst: f64 = 0.0;
     let mut any = false;
     for i in 0..n {
-        let p0 = [rec.positions[3 * i], rec.positions[3 * i + 1], rec.positions[3 * i + 2]];
-        let v0 = [rec.velocities[3 * i], rec.velocities[3 * i + 1], rec.velocities[3 * i + 2]];
+        let p0 = [
+            rec.positions[3 * i],
+            rec.positions[3 * i + 1],
+            rec.positions[3 * i + 2],
+        ];
+        let v0 = [
+            rec.velocities[3 * i],
+            rec.velocities[3 * i + 1],
+            rec.velocities[3 * i + 2],
+        ];
         if let Some(exact) = analytic.position(i, p0, v0, t) {
             let b = last * n * 3 + 3 * i;
             let got = &rec.positions[b..b + 3];
-            let e = ((got[0] - exact[0]).powi(2) + (got[1] - exact[1]).powi(2) + (got[2] - exact[2]).powi(2)).sqrt();
+            let e = ((got[0] - exact[0]).powi(2)
+                + (got[1] - exact[1]).powi(2)
+                + (got[2] - exact[2]).powi(2))
+            .sqrt();
             worst = worst.max(e);
             any = true;
         }
@@ -30,20 +41,38 @@ fn position_error(scene: &sprung_scene::Scene, o: &Outcome) -> Option<f64> {
     any.then_some(worst)
 }
 
-pub fn run(path: &Path, names: &str, o: &Overrides, out: Option<PathBuf>, quiet: bool) -> Result<ExitCode, String> {
+pub fn run(
+    path: &Path,
+    names: &str,
+    o: &Overrides,
+    out: Option<PathBuf>,
+    quiet: bool,
+) -> Result<ExitCode, String> {
     let scene = load(path)?;
     let mut kinds = Vec::new();
     for name in names.split(',').map(str::trim).filter(|s| !s.is_empty()) {
         kinds.push(IntegratorKind::from_name(name).map_err(|e| format!("--integrators: {e}"))?);
     }
     if kinds.is_empty() {
-        return Err(format!("--integrators: name at least one of: {}", IntegratorKind::names().join(", ")));
+        return Err(format!(
+            "--integrators: name at least one of: {}",
+            IntegratorKind::names().join(", ")
+        ));
     }
     let has_analytic = scene.analytic().is_some();
     let mut panels = Vec::new();
     println!(
         "{:<18} {:>13} {:>13} {:>10} {:>14}  {}",
-        "integrator", "energy drift", "max |error|", "wall s", if has_analytic { "position err m" } else { "position err" }, "status"
+        "integrator",
+        "energy drift",
+        "max |error|",
+        "wall s",
+        if has_analytic {
+            "position err m"
+        } else {
+            "position err"
+        },
+        "status"
     );
     let mut unstable = false;
     for kind in kinds {
@@ -52,7 +81,8 @@ pub fn run(path: &Path, names: &str, o: &Overrides, out: Option<PathBuf>, quiet:
         let plan = resolve(&scene, &over)?;
         let outcome = execute(&scene, &plan, quiet)?;
         let stats = outcome.rec.energy_stats();
-        let pos = position_error(&scene, &outcome).map_or("n/a".to_string(), |e| format!("{e:.3e}"));
+        let pos =
+            position_error(&scene, &outcome).map_or("n/a".to_string(), |e| format!("{e:.3e}"));
         let status = match &outcome.rec.error {
             Some(_) => {
                 unstable = true;
@@ -71,11 +101,24 @@ pub fn run(path: &Path, names: &str, o: &Overrides, out: Option<PathBuf>, quiet:
             status
         );
         let (t, series) = energy_series(&outcome.rec);
-        panels.push(sprung_render::Panel { title: kind.name().to_string(), t, series });
+        panels.push(sprung_render::Panel {
+            title: kind.name().to_string(),
+            t,
+            series,
+        });
     }
     let dir = out.unwrap_or_else(|| default_out(&scene));
     let png = dir.join("compare.png");
-    sprung_render::plot_panels(&png, &format!("{}: energy by integrator", scene.name), &panels).map_err(|e| e.to_string())?;
+    sprung_render::plot_panels(
+        &png,
+        &format!("{}: energy by integrator", scene.name),
+        &panels,
+    )
+    .map_err(|e| e.to_string())?;
     println!("  wrote {}", png.display());
-    Ok(if unstable { ExitCode::from(2) } else { ExitCode::SUCCESS })
+    Ok(if unstable {
+        ExitCode::from(2)
+    } else {
+        ExitCode::SUCCESS
+    })
 }

@@ -2,7 +2,7 @@
 
 use super::{execute, print_files, resolve, write_outputs};
 use crate::Overrides;
-use sprung_scene::{Scene, EMBEDDED_DEMO};
+use sprung_scene::{EMBEDDED_DEMO, Scene};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -13,10 +13,18 @@ pub fn run(out: Option<PathBuf>, quiet: bool) -> Result<ExitCode, String> {
     let dir = out.unwrap_or_else(|| PathBuf::from("out").join("demo"));
     let mut files = write_outputs(&dir, &outcome)?;
     let gif = dir.join("demo.gif");
-    let opts = sprung_render::ViewOptions { title: Some("sprung demo: cloth pinned at two corners".into()), ..Default::default() };
-    sprung_render::render_gif(&gif, &outcome.topology.view(), &outcome.frames(), &opts).map_err(|e| e.to_string())?;
+    let opts = sprung_render::ViewOptions {
+        title: Some("sprung demo: cloth pinned at two corners".into()),
+        ..Default::default()
+    };
+    sprung_render::render_gif(&gif, &outcome.topology.view(), &outcome.frames(), &opts)
+        .map_err(|e| e.to_string())?;
     files.push(gif);
     print!("{}", outcome.summary().table());
     print_files(&files);
-    Ok(if outcome.rec.error.is_some() { ExitCode::from(2) } else { ExitCode::SUCCESS })
+    Ok(if outcome.rec.error.is_some() {
+        ExitCode::from(2)
+    } else {
+        ExitCode::SUCCESS
+    })
 }

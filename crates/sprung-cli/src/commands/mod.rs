@@ -6,9 +6,9 @@ pub mod demo;
 pub mod render;
 pub mod run;
 
-use crate::output::{self, csv, npz, summary::Summary};
-use crate::sim::{simulate, Recording, RunPlan};
 use crate::Overrides;
+use crate::output::{self, csv, npz, summary::Summary};
+use crate::sim::{Recording, RunPlan, simulate};
 use sprung::{IntegratorKind, Real};
 use sprung_scene::{Precision, Scene};
 use std::path::{Path, PathBuf};
@@ -62,7 +62,10 @@ impl Outcome {
     /// Frames for drawing.
     pub fn frames(&self) -> Vec<sprung_render::Frame> {
         (0..self.rec.frames())
-            .map(|f| sprung_render::Frame { t: self.rec.t[f], positions: self.rec.frame_positions(f) })
+            .map(|f| sprung_render::Frame {
+                t: self.rec.t[f],
+                positions: self.rec.frame_positions(f),
+            })
             .collect()
     }
 }
@@ -88,13 +91,19 @@ pub fn resolve(scene: &Scene, o: &Overrides) -> Result<Resolved, String> {
     };
     let dt = o.dt.unwrap_or(sim.dt);
     if !(dt.is_finite() && dt > 0.0) {
-        return Err(format!("--dt must be a positive number of seconds, got {dt}"));
+        return Err(format!(
+            "--dt must be a positive number of seconds, got {dt}"
+        ));
     }
     let scene_duration = sim.steps as f64 * sim.dt;
     let steps = match (o.steps, o.duration) {
         (Some(s), _) => s,
         (None, Some(d)) if d.is_finite() && d > 0.0 => (d / dt - 1e-9).ceil() as u64,
-        (None, Some(d)) => return Err(format!("--duration must be a positive number of seconds, got {d}")),
+        (None, Some(d)) => {
+            return Err(format!(
+                "--duration must be a positive number of seconds, got {d}"
+            ));
+        }
         (None, None) if o.dt.is_some() => (scene_duration / dt - 1e-9).ceil() as u64,
         (None, None) => sim.steps,
     };
@@ -111,9 +120,19 @@ pub fn resolve(scene: &Scene, o: &Overrides) -> Result<Resolved, String> {
         None => sim.precision,
         Some("f32") => Precision::F32,
         Some("f64") => Precision::F64,
-        Some(p) => return Err(format!("--precision: unknown precision '{p}'; expected one of: f32, f64")),
+        Some(p) => {
+            return Err(format!(
+                "--precision: unknown precision '{p}'; expected one of: f32, f64"
+            ));
+        }
     };
-    Ok(Resolved { integrator, dt, steps, record_every, precision })
+    Ok(Resolved {
+        integrator,
+        dt,
+        steps,
+        record_every,
+        precision,
+    })
 }
 
 fn execute_in<R: Real>(scene: &Scene, r: &Resolved, quiet: bool) -> Result<Outcome, String> {
@@ -126,8 +145,19 @@ fn execute_in<R: Real>(scene: &Scene, r: &Resolved, quiet: bool) -> Result<Outco
     }
     let m = world.model();
     let topology = Topology {
-        edges: m.springs.a.iter().zip(&m.springs.b).map(|(&a, &b)| [a, b]).collect(),
-        rest_lengths: m.springs.rest_length.iter().map(|l| l.as_f64() as f32).collect(),
+        edges: m
+            .springs
+            .a
+            .iter()
+            .zip(&m.springs.b)
+            .map(|(&a, &b)| [a, b])
+            .collect(),
+        rest_lengths: m
+            .springs
+            .rest_length
+            .iter()
+            .map(|l| l.as_f64() as f32)
+            .collect(),
         triangles: m.triangles.clone(),
         pinned: (0..m.particle_count()).map(|i| m.is_pinned(i)).collect(),
     };
@@ -138,7 +168,14 @@ fn execute_in<R: Real>(scene: &Scene, r: &Resolved, quiet: bool) -> Result<Outco
         label: format!("{} ({})", scene.name, r.integrator),
     };
     let rec = simulate(&mut world, &plan);
-    Ok(Outcome { scene: scene.name.clone(), integrator: r.integrator, precision: r.precision, dt: r.dt, rec, topology })
+    Ok(Outcome {
+        scene: scene.name.clone(),
+        integrator: r.integrator,
+        precision: r.precision,
+        dt: r.dt,
+        rec,
+        topology,
+    })
 }
 
 /// Runs a scene as resolved.
@@ -157,26 +194,52 @@ pub fn default_out(scene: &Scene) -> PathBuf {
 pub fn write_outputs(dir: &Path, o: &Outcome) -> Result<Vec<PathBuf>, String> {
     let rec = &o.rec;
     let f = rec.frames();
-    let dtype = if o.precision == Precision::F32 { npz::Dtype::F32 } else { npz::Dtype::F64 };
+    let dtype = if o.precision == Precision::F32 {
+        npz::Dtype::F32
+    } else {
+        npz::Dtype::F64
+    };
     let npz_path = dir.join("trajectory.npz");
     output::write_atomic(&npz_path, |w| {
         let mut buf = std::io::Cursor::new(Vec::new());
         npz::write_npz(
             &mut buf,
             &[
-                npz::Array { name: "t", shape: vec![f], data: &rec.t, dtype: npz::Dtype::F64 },
-                npz::Array { name: "positions", shape: vec![f, rec.n, 3], data: &rec.positions, dtype },
-                npz::Array { name: "velocities", shape: vec![f, rec.n, 3], data: &rec.velocities, dtype },
+                npz::Array {
+                    name: "t",
+                    shape: vec![f],
+                    data: &rec.t,
+                    dtype: npz::Dtype::F64,
+                },
+                npz::Array {
+                    name: "positions",
+                    shape: vec![f, rec.n, 3],
+                    data: &rec.positions,
+                    dtype,
+                },
+                npz::Array {
+                    name: "velocities",
+                    shape: vec![f, rec.n, 3],
+                    data: &rec.velocities,
+                    dtype,
+                },
             ],
         )?;
         w.write_all(&buf.into_inner())
     })?;
     let csv_path = dir.join("energy.csv");
-    output::write_atomic(&csv_path, |w| csv::write_energy(w, &rec.energy, rec.adds_energy))?;
+    output::write_atomic(&csv_path, |w| {
+        csv::write_energy(w, &rec.energy, rec.adds_energy)
+    })?;
     let png_path = dir.join("energy.png");
     let (t, series) = energy_series(rec);
-    sprung_render::plot_series(&png_path, &format!("{} — {} ({})", o.scene, o.integrator, o.precision_name()), &t, &series)
-        .map_err(|e| e.to_string())?;
+    sprung_render::plot_series(
+        &png_path,
+        &format!("{} — {} ({})", o.scene, o.integrator, o.precision_name()),
+        &t,
+        &series,
+    )
+    .map_err(|e| e.to_string())?;
     let json_path = dir.join("summary.json");
     let summary = o.summary();
     output::write_atomic(&json_path, |w| {
@@ -189,19 +252,35 @@ pub fn write_outputs(dir: &Path, o: &Outcome) -> Result<Vec<PathBuf>, String> {
 /// The energy curves of a recording: kinetic, each potential, total, dissipated (injected).
 pub fn energy_series(rec: &Recording) -> (Vec<f64>, Vec<sprung_render::Series>) {
     let t: Vec<f64> = rec.energy.iter().map(|e| e.t).collect();
-    let mut series = vec![sprung_render::Series { name: "kinetic".into(), values: rec.energy.iter().map(|e| e.kinetic).collect() }];
+    let mut series = vec![sprung_render::Series {
+        name: "kinetic".into(),
+        values: rec.energy.iter().map(|e| e.kinetic).collect(),
+    }];
     if let Some(first) = rec.energy.first() {
         for (k, (name, _)) in first.potential.iter().enumerate() {
             series.push(sprung_render::Series {
                 name: format!("{name} potential"),
-                values: rec.energy.iter().map(|e| e.potential.get(k).map_or(f64::NAN, |p| p.1)).collect(),
+                values: rec
+                    .energy
+                    .iter()
+                    .map(|e| e.potential.get(k).map_or(f64::NAN, |p| p.1))
+                    .collect(),
             });
         }
     }
-    series.push(sprung_render::Series { name: "total".into(), values: rec.energy.iter().map(|e| e.total).collect() });
-    series.push(sprung_render::Series { name: "dissipated".into(), values: rec.energy.iter().map(|e| e.dissipated).collect() });
+    series.push(sprung_render::Series {
+        name: "total".into(),
+        values: rec.energy.iter().map(|e| e.total).collect(),
+    });
+    series.push(sprung_render::Series {
+        name: "dissipated".into(),
+        values: rec.energy.iter().map(|e| e.dissipated).collect(),
+    });
     if rec.adds_energy {
-        series.push(sprung_render::Series { name: "injected".into(), values: rec.energy.iter().map(|e| e.injected).collect() });
+        series.push(sprung_render::Series {
+            name: "injected".into(),
+            values: rec.energy.iter().map(|e| e.injected).collect(),
+        });
     }
     (t, series)
 }
@@ -212,4 +291,3 @@ pub fn print_files(files: &[PathBuf]) {
         println!("  wrote {}", f.display());
     }
 }
-

@@ -5,7 +5,12 @@ use crate::Overrides;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-pub fn run(path: &Path, o: &Overrides, out: Option<PathBuf>, quiet: bool) -> Result<ExitCode, String> {
+pub fn run(
+    path: &Path,
+    o: &Overrides,
+    out: Option<PathBuf>,
+    quiet: bool,
+) -> Result<ExitCode, String> {
     let scene = load(path)?;
     let plan = resolve(&scene, o)?;
     let outcome = execute(&scene, &plan, quiet)?;
@@ -13,5 +18,9 @@ pub fn run(path: &Path, o: &Overrides, out: Option<PathBuf>, quiet: bool) -> Res
     let files = write_outputs(&dir, &outcome)?;
     print!("{}", outcome.summary().table());
     print_files(&files);
-    Ok(if outcome.rec.error.is_some() { ExitCode::from(2) } else { ExitCode::SUCCESS })
+    Ok(if outcome.rec.error.is_some() {
+        ExitCode::from(2)
+    } else {
+        ExitCode::SUCCESS
+    })
 }

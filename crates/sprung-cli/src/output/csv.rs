@@ -18,7 +18,11 @@ pub fn header(first: &EnergyReport, with_injected: bool) -> Vec<String> {
 }
 
 /// Writes the energy table.
-pub fn write_energy(w: &mut dyn Write, rows: &[EnergyReport], with_injected: bool) -> std::io::Result<()> {
+pub fn write_energy(
+    w: &mut dyn Write,
+    rows: &[EnergyReport],
+    with_injected: bool,
+) -> std::io::Result<()> {
     let Some(first) = rows.first() else {
         return writeln!(w, "t,kinetic,total,dissipated");
     };

@@ -31,8 +31,13 @@ fn npy_header(dtype: Dtype, shape: &[usize]) -> Vec<u8> {
         Dtype::F64 => "<f8",
     };
     let dims: Vec<String> = shape.iter().map(|d| d.to_string()).collect();
-    let shape_txt = if shape.len() == 1 { format!("({},)", dims[0]) } else { format!("({})", dims.join(", ")) };
-    let mut dict = format!("{{'descr': '{descr}', 'fortran_order': False, 'shape': {shape_txt}, }}");
+    let shape_txt = if shape.len() == 1 {
+        format!("({},)", dims[0])
+    } else {
+        format!("({})", dims.join(", "))
+    };
+    let mut dict =
+        format!("{{'descr': '{descr}', 'fortran_order': False, 'shape': {shape_txt}, }}");
     let unpadded = 10 + dict.len() + 1;
     dict.push_str(&" ".repeat((64 - unpadded % 64) % 64));
     dict.push('\n');
@@ -61,14 +66,19 @@ pub fn write_npz<W: Write + Seek>(out: W, arrays: &[Array]) -> std::io::Result<(
             .last_modified_time(zip::DateTime::default())
             .unix_permissions(0o644)
             .large_file(bytes as u64 >= u32::MAX as u64);
-        zip.start_file(format!("{}.npy", a.name), options).map_err(std::io::Error::other)?;
+        zip.start_file(format!("{}.npy", a.name), options)
+            .map_err(std::io::Error::other)?;
         zip.write_all(&npy_header(a.dtype, &a.shape))?;
         let mut buf = Vec::with_capacity(64 * 1024);
         for chunk in a.data.chunks(8192) {
             buf.clear();
             match a.dtype {
-                Dtype::F32 => chunk.iter().for_each(|&x| buf.extend_from_slice(&(x as f32).to_le_bytes())),
-                Dtype::F64 => chunk.iter().for_each(|&x| buf.extend_from_slice(&x.to_le_bytes())),
+                Dtype::F32 => chunk
+                    .iter()
+                    .for_each(|&x| buf.extend_from_slice(&(x as f32).to_le_bytes())),
+                Dtype::F64 => chunk
+                    .iter()
+                    .for_each(|&x| buf.extend_from_slice(&x.to_le_bytes())),
             }
             zip.write_all(&buf)?;
         }
@@ -95,12 +105,33 @@ mod tests {
         let data = [1.0, 2.0, 3.0];
         let write = || {
             let mut c = std::io::Cursor::new(Vec::new());
-            write_npz(&mut c, &[Array { name: "t", shape: vec![3], data: &data, dtype: Dtype::F64 }]).unwrap();
+            write_npz(
+                &mut c,
+                &[Array {
+                    name: "t",
+                    shape: vec![3],
+                    data: &data,
+                    dtype: Dtype::F64,
+                }],
+            )
+            .unwrap();
             c.into_inner()
         };
         assert_eq!(write(), write());
         let mut c = std::io::Cursor::new(Vec::new());
-        let err = write_npz(&mut c, &[Array { name: "x", shape: vec![2], data: &data, dtype: Dtype::F64 }]);
-        assert!(err.unwrap_err().to_string().contains("has 3 values but shape [2]"));
+        let err = write_npz(
+            &mut c,
+            &[Array {
+                name: "x",
+                shape: vec![2],
+                data: &data,
+                dtype: Dtype::F64,
+            }],
+        );
+        assert!(
+            err.unwrap_err()
+                .to_string()
+                .contains("has 3 values but shape [2]")
+        );
     }
 }

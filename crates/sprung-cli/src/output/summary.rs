@@ -46,7 +46,14 @@ pub struct Summary {
 
 impl Summary {
     /// The summary of a recording.
-    pub fn new(scene: &str, integrator: &str, precision: &str, dt: f64, springs: usize, rec: &Recording) -> Self {
+    pub fn new(
+        scene: &str,
+        integrator: &str,
+        precision: &str,
+        dt: f64,
+        springs: usize,
+        rec: &Recording,
+    ) -> Self {
         let stats = rec.energy_stats();
         Self {
             scene: scene.to_string(),
@@ -60,12 +67,20 @@ impl Summary {
             springs,
             threads: rayon::current_num_threads(),
             wall_seconds: rec.wall_seconds,
-            steps_per_second: if rec.wall_seconds > 0.0 { rec.steps as f64 / rec.wall_seconds } else { 0.0 },
+            steps_per_second: if rec.wall_seconds > 0.0 {
+                rec.steps as f64 / rec.wall_seconds
+            } else {
+                0.0
+            },
             energy_drift: stats.drift,
             max_energy_error: stats.max_error,
             energy_scale: stats.scale,
             energy_warning: rec.growth.as_ref().map(|g| g.to_string()),
-            status: if rec.error.is_some() { "unstable".into() } else { "ok".into() },
+            status: if rec.error.is_some() {
+                "unstable".into()
+            } else {
+                "ok".into()
+            },
             error: rec.error.clone(),
         }
     }
@@ -74,12 +89,36 @@ impl Summary {
     pub fn table(&self) -> String {
         let rows = [
             ("scene", self.scene.clone()),
-            ("integrator", format!("{} ({})", self.integrator, self.precision)),
-            ("particles / springs", format!("{} / {}", self.particles, self.springs)),
-            ("steps", format!("{} x dt = {} s -> t = {:.4} s", self.steps, self.dt, self.simulated_seconds)),
+            (
+                "integrator",
+                format!("{} ({})", self.integrator, self.precision),
+            ),
+            (
+                "particles / springs",
+                format!("{} / {}", self.particles, self.springs),
+            ),
+            (
+                "steps",
+                format!(
+                    "{} x dt = {} s -> t = {:.4} s",
+                    self.steps, self.dt, self.simulated_seconds
+                ),
+            ),
             ("frames", self.frames.to_string()),
-            ("wall time", format!("{:.3} s ({:.0} steps/s, {} threads)", self.wall_seconds, self.steps_per_second, self.threads)),
-            ("energy drift", format!("{:+.3e} (max error {:.3e}, scale {:.3e} J)", self.energy_drift, self.max_energy_error, self.energy_scale)),
+            (
+                "wall time",
+                format!(
+                    "{:.3} s ({:.0} steps/s, {} threads)",
+                    self.wall_seconds, self.steps_per_second, self.threads
+                ),
+            ),
+            (
+                "energy drift",
+                format!(
+                    "{:+.3e} (max error {:.3e}, scale {:.3e} J)",
+                    self.energy_drift, self.max_energy_error, self.energy_scale
+                ),
+            ),
             ("status", self.status.clone()),
         ];
         let mut s = String::new();

@@ -3,7 +3,7 @@
 //! Rust closure of (t, particle, x, v). Their work is counted as energy put in.
 
 use super::{Force, ForceContext};
-use crate::real::{to_f64, vec3_from, Real, Vec3};
+use crate::real::{Real, Vec3, to_f64, vec3_from};
 
 /// A closure giving the force (newtons) on one particle from (t, index, x, v).
 pub type ParticleClosure<R> = Box<dyn Fn(f64, usize, Vec3<R>, Vec3<R>) -> Vec3<R> + Send + Sync>;
@@ -59,7 +59,10 @@ impl<R: Real> ControlForce<R> {
     /// A constant force on `particles`.
     #[must_use]
     pub fn constant(particles: Vec<u32>, force: [f64; 3]) -> Self {
-        Self { particles, profile: ControlProfile::Constant(force) }
+        Self {
+            particles,
+            profile: ControlProfile::Constant(force),
+        }
     }
 
     /// A keyframed force; keys must have strictly increasing times.
@@ -74,17 +77,26 @@ impl<R: Real> ControlForce<R> {
             if w[1].0.partial_cmp(&w[0].0) != Some(std::cmp::Ordering::Greater) {
                 return Err(crate::Error::InvalidParameter {
                     what: "control keyframes".into(),
-                    message: format!("times must increase strictly, got {} then {}", w[0].0, w[1].0),
+                    message: format!(
+                        "times must increase strictly, got {} then {}",
+                        w[0].0, w[1].0
+                    ),
                 });
             }
         }
-        Ok(Self { particles, profile: ControlProfile::Keyframes(keys) })
+        Ok(Self {
+            particles,
+            profile: ControlProfile::Keyframes(keys),
+        })
     }
 
     /// A force computed by `f(t, i, x_i, v_i)`.
     #[must_use]
     pub fn closure(particles: Vec<u32>, f: ParticleClosure<R>) -> Self {
-        Self { particles, profile: ControlProfile::Closure(f) }
+        Self {
+            particles,
+            profile: ControlProfile::Closure(f),
+        }
     }
 
     /// The force on particle `i` at time `t`.

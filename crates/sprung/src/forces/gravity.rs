@@ -2,7 +2,7 @@
 
 use super::{Force, ForceContext};
 use crate::parallel;
-use crate::real::{to_f64, vec3_from, Real, Vec3};
+use crate::real::{Real, Vec3, to_f64, vec3_from};
 
 /// Uniform gravity with acceleration `g` (m/s²), e.g. `[0, -9.81, 0]`.
 #[derive(Clone, Debug, PartialEq)]
@@ -20,7 +20,9 @@ impl Gravity {
     /// Earth's gravity along −y.
     #[must_use]
     pub fn earth() -> Self {
-        Self { g: [0.0, -9.81, 0.0] }
+        Self {
+            g: [0.0, -9.81, 0.0],
+        }
     }
 }
 
@@ -51,4 +53,3 @@ impl<R: Real> Force<R> for Gravity {
         self
     }
 }
-

@@ -26,7 +26,9 @@ impl<R: Real> SpringForces<R> {
     /// The spring force (no allocation until the first step).
     #[must_use]
     pub fn new() -> Self {
-        Self { per_spring: Vec::new() }
+        Self {
+            per_spring: Vec::new(),
+        }
     }
 }
 
@@ -58,7 +60,9 @@ impl<R: Real> Force<R> for SpringForces<R> {
         }
         self.per_spring.resize(sp.len(), Vec3::<R>::ZERO);
         let (x, v) = (ctx.x, ctx.v);
-        parallel::for_each(&mut self.per_spring, |s, out| *out = spring_force(sp, s, x, v));
+        parallel::for_each(&mut self.per_spring, |s, out| {
+            *out = spring_force(sp, s, x, v)
+        });
         let per_spring = &self.per_spring;
         let inc = &ctx.model.incidence;
         parallel::for_each(f, |i, fi| {

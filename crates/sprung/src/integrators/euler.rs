@@ -2,7 +2,7 @@
 //! Order 1. On an undamped oscillator each step multiplies the energy by 1 + ω²dt²: it
 //! always gains energy, which is why it is here — to show it.
 
-use super::{axpy, scratch, Integrator, IntegratorKind, System};
+use super::{Integrator, IntegratorKind, System, axpy, scratch};
 use crate::error::Result;
 use crate::parallel;
 use crate::real::{Real, Vec3};
@@ -44,7 +44,13 @@ impl<R: Real> Integrator<R> for Euler<R> {
         state.x[i] += d;
     }
 
-    fn change_dt(&mut self, _sys: &mut System<R>, _state: &mut State<R>, _old: R, _new: R) -> Result<()> {
+    fn change_dt(
+        &mut self,
+        _sys: &mut System<R>,
+        _state: &mut State<R>,
+        _old: R,
+        _new: R,
+    ) -> Result<()> {
         Ok(())
     }
 }

@@ -9,7 +9,7 @@
 //! velocity about the current whole-step velocity, so nothing is silently wrong; the run
 //! is then still second order, but exact reversibility holds only across steps of one dt.
 
-use super::{axpy, scratch, Integrator, IntegratorKind, System};
+use super::{Integrator, IntegratorKind, System, axpy, scratch};
 use crate::error::Result;
 use crate::parallel;
 use crate::real::{Real, Vec3};
@@ -20,6 +20,8 @@ use crate::state::{State, VelocityLayout};
 pub struct Leapfrog<R: Real> {
     /// a_n at the current positions, valid when `fresh`.
     a: Vec<Vec3<R>>,
+    /// Predicted whole-step velocity (scratch).
+    v_pred: Vec<Vec3<R>>,
     fresh: bool,
 }
 
@@ -53,7 +55,13 @@ impl<R: Real> Integrator<R> for Leapfrog<R> {
         let a = &self.a;
         parallel::for_each(&mut state.v, |i, vi| *vi = *vi * damping + a[i] * dt);
         axpy(&mut state.x, &state.v, dt);
-        sys.acceleration(state.t + dt.as_f64(), &state.x, &state.v, &mut self.a);
+        // Velocity-dependent forces (spring damping, drag) see the whole-step velocity
+        // predicted with the last acceleration, v_{n+1/2} + a_n·dt/2 (error O(dt²)), not the
+        // half-step velocity (error O(dt), which would make damped runs first order).
+        scratch(&mut self.v_pred, state.len());
+        let (a, v, h) = (&self.a, &state.v, dt * R::lit(0.5));
+        parallel::for_each(&mut self.v_pred, |i, p| *p = v[i] + a[i] * h);
+        sys.acceleration(state.t + dt.as_f64(), &state.x, &self.v_pred, &mut self.a);
     }
 
     fn velocity(&mut self, sys: &mut System<R>, state: &State<R>, dt: R, out: &mut [Vec3<R>]) {
@@ -72,7 +80,13 @@ impl<R: Real> Integrator<R> for Leapfrog<R> {
         self.fresh = false;
     }
 
-    fn change_dt(&mut self, sys: &mut System<R>, state: &mut State<R>, old: R, new: R) -> Result<()> {
+    fn change_dt(
+        &mut self,
+        sys: &mut System<R>,
+        state: &mut State<R>,
+        old: R,
+        new: R,
+    ) -> Result<()> {
         self.ensure_acceleration(sys, state);
         // v_whole = v_{−old/2} + a·old/2, then v_{−new/2} = v_whole − a·new/2.
         let (a, h) = (&self.a, (old - new) * R::lit(0.5));

@@ -79,7 +79,11 @@ impl IntegratorKind {
         Self::ALL
             .into_iter()
             .find(|k| k.name() == name)
-            .ok_or_else(|| Error::UnknownName { kind: "integrator", name: name.to_string(), allowed: Self::names() })
+            .ok_or_else(|| Error::UnknownName {
+                kind: "integrator",
+                name: name.to_string(),
+                allowed: Self::names(),
+            })
     }
 
     /// Order of the global error.
@@ -141,7 +145,12 @@ impl<R: Real> System<'_, R> {
     pub fn acceleration(&mut self, t: f64, x: &[Vec3<R>], v: &[Vec3<R>], a: &mut [Vec3<R>]) {
         *self.evaluations += 1;
         a.fill(Vec3::<R>::ZERO);
-        let ctx = ForceContext { model: self.model, t, x, v };
+        let ctx = ForceContext {
+            model: self.model,
+            t,
+            x,
+            v,
+        };
         for force in self.forces.iter_mut() {
             force.accumulate(&ctx, a);
         }
@@ -150,7 +159,13 @@ impl<R: Real> System<'_, R> {
         }
         // A pinned particle gets exactly zero, even when a force is infinite (inf·0 = NaN).
         let w = &self.model.inv_mass;
-        parallel::for_each(a, |i, ai| *ai = if w[i] == R::zero() { Vec3::<R>::ZERO } else { *ai * w[i] });
+        parallel::for_each(a, |i, ai| {
+            *ai = if w[i] == R::zero() {
+                Vec3::<R>::ZERO
+            } else {
+                *ai * w[i]
+            }
+        });
     }
 }
 
@@ -178,7 +193,13 @@ pub trait Integrator<R: Real>: Send + Sync {
     fn teleport(&mut self, state: &mut State<R>, i: usize, d: Vec3<R>);
 
     /// Changes the step from `old` to `new` keeping positions and whole-step velocities.
-    fn change_dt(&mut self, sys: &mut System<R>, state: &mut State<R>, old: R, new: R) -> Result<()>;
+    fn change_dt(
+        &mut self,
+        sys: &mut System<R>,
+        state: &mut State<R>,
+        old: R,
+        new: R,
+    ) -> Result<()>;
 }
 
 /// `x[i] += v[i]·h` for every particle.

@@ -1,7 +1,7 @@
 //! Classic fourth-order Runge–Kutta on (p, v) (physics.md §2). Four force evaluations per
 //! step; order 4; not symplectic (its energy error drifts slowly downward on an oscillator).
 
-use super::{scratch, Integrator, IntegratorKind, System};
+use super::{Integrator, IntegratorKind, System, scratch};
 use crate::error::Result;
 use crate::parallel;
 use crate::real::{Real, Vec3};
@@ -29,7 +29,13 @@ impl<R: Real> Integrator<R> for Rk4<R> {
 
     fn step(&mut self, sys: &mut System<R>, state: &mut State<R>, dt: R, damping: R) {
         let n = state.len();
-        for b in [&mut self.xt, &mut self.vt, &mut self.a, &mut self.dx, &mut self.dv] {
+        for b in [
+            &mut self.xt,
+            &mut self.vt,
+            &mut self.a,
+            &mut self.dx,
+            &mut self.dv,
+        ] {
             scratch(b, n);
         }
         let t = state.t;
@@ -94,7 +100,13 @@ impl<R: Real> Integrator<R> for Rk4<R> {
         state.x[i] += d;
     }
 
-    fn change_dt(&mut self, _sys: &mut System<R>, _state: &mut State<R>, _old: R, _new: R) -> Result<()> {
+    fn change_dt(
+        &mut self,
+        _sys: &mut System<R>,
+        _state: &mut State<R>,
+        _old: R,
+        _new: R,
+    ) -> Result<()> {
         Ok(())
     }
 }

@@ -2,7 +2,7 @@
 //! Order 1, symplectic: on an oscillator the energy error oscillates (amplitude about
 //! ω·dt/2 of the energy) and stays bounded for ω·dt < 2; beyond that it blows up.
 
-use super::{axpy, scratch, Integrator, IntegratorKind, System};
+use super::{Integrator, IntegratorKind, System, axpy, scratch};
 use crate::error::Result;
 use crate::parallel;
 use crate::real::{Real, Vec3};
@@ -44,7 +44,13 @@ impl<R: Real> Integrator<R> for SymplecticEuler<R> {
         state.x[i] += d;
     }
 
-    fn change_dt(&mut self, _sys: &mut System<R>, _state: &mut State<R>, _old: R, _new: R) -> Result<()> {
+    fn change_dt(
+        &mut self,
+        _sys: &mut System<R>,
+        _state: &mut State<R>,
+        _old: R,
+        _new: R,
+    ) -> Result<()> {
         Ok(())
     }
 }

@@ -2,7 +2,7 @@
 //! Order 2, symplectic; one force evaluation per step (a_new is kept for the next step).
 //! A velocity-dependent force sees the predicted velocity v + a·dt at the new positions.
 
-use super::{scratch, Integrator, IntegratorKind, System};
+use super::{Integrator, IntegratorKind, System, scratch};
 use crate::error::Result;
 use crate::parallel;
 use crate::real::{Real, Vec3};
@@ -38,13 +38,25 @@ impl<R: Real> Integrator<R> for VelocityVerlet<R> {
         scratch(&mut self.v_pred, n);
         let half_dt2 = dt * dt * R::lit(0.5);
         let a = &self.a;
-        parallel::for_each3(&mut state.x, &mut state.v, &mut self.v_pred, |i, x, v, vp| {
-            *x += *v * dt + a[i] * half_dt2;
-            *vp = *v + a[i] * dt;
-        });
-        sys.acceleration(state.t + dt.as_f64(), &state.x, &self.v_pred, &mut self.a_new);
+        parallel::for_each3(
+            &mut state.x,
+            &mut state.v,
+            &mut self.v_pred,
+            |i, x, v, vp| {
+                *x += *v * dt + a[i] * half_dt2;
+                *vp = *v + a[i] * dt;
+            },
+        );
+        sys.acceleration(
+            state.t + dt.as_f64(),
+            &state.x,
+            &self.v_pred,
+            &mut self.a_new,
+        );
         let (a, a_new, h) = (&self.a, &self.a_new, dt * R::lit(0.5));
-        parallel::for_each(&mut state.v, |i, v| *v = (*v + (a[i] + a_new[i]) * h) * damping);
+        parallel::for_each(&mut state.v, |i, v| {
+            *v = (*v + (a[i] + a_new[i]) * h) * damping
+        });
         std::mem::swap(&mut self.a, &mut self.a_new);
         // With damping the stored a was computed for the undamped velocity; it is a
         // position-dependent quantity for conservative forces, so it stays usable.
@@ -65,7 +77,13 @@ impl<R: Real> Integrator<R> for VelocityVerlet<R> {
         self.fresh = false;
     }
 
-    fn change_dt(&mut self, _sys: &mut System<R>, _state: &mut State<R>, _old: R, _new: R) -> Result<()> {
+    fn change_dt(
+        &mut self,
+        _sys: &mut System<R>,
+        _state: &mut State<R>,
+        _old: R,
+        _new: R,
+    ) -> Result<()> {
         Ok(())
     }
 }

@@ -1,7 +1,9 @@
 //! Position (Störmer) Verlet (physics.md §2): p_next = p_now + c·(p_now − p_old) + a·dt².
 //!
 //! The velocity is implicit. `State::x_prev` holds p_old; `State::v` is scratch holding
-//! (p_now − p_old)/dt, the velocity half a step ago, which velocity-dependent forces see.
+//! the whole-step velocity predicted with the last acceleration, (p_now − p_old)/dt +
+//! a_prev·dt/2, which velocity-dependent forces see (second order, where the half-step
+//! velocity alone would make damped runs first order).
 //! Started from p_old = p_0 − v_0·dt + a_0·dt²/2 (second order from the first step); the
 //! whole-step velocity reported is (p_now − p_old)/dt + a_now·dt/2.
 //!
@@ -10,7 +12,7 @@
 //! change of dt rebuilds p_old from the whole-step velocity,
 //! p_old' = p_now − v·dt' + a·dt'²/2, so position and velocity are both kept.
 
-use super::{scratch, Integrator, IntegratorKind, System};
+use super::{Integrator, IntegratorKind, System, scratch};
 use crate::error::Result;
 use crate::parallel;
 use crate::real::{Real, Vec3};
@@ -61,14 +63,15 @@ impl<R: Real> Integrator<R> for Verlet<R> {
 
     fn step(&mut self, sys: &mut System<R>, state: &mut State<R>, dt: R, damping: R) {
         self.ensure_acceleration(sys, state, dt);
-        let (dt2, inv_dt) = (dt * dt, R::one() / dt);
+        let (dt2, inv_dt, half_dt) = (dt * dt, R::one() / dt, dt * R::lit(0.5));
         let a = &self.a;
         let State { x, x_prev, v, .. } = state;
         parallel::for_each3(x, x_prev, v, |i, x, xp, v| {
             let now = *x;
             *x = now + (now - *xp) * damping + a[i] * dt2;
             *xp = now;
-            *v = (*x - now) * inv_dt;
+            // Predicted whole-step velocity for velocity-dependent forces (O(dt²)).
+            *v = (*x - now) * inv_dt + a[i] * half_dt;
         });
         sys.acceleration(state.t + dt.as_f64(), &state.x, &state.v, &mut self.a);
     }
@@ -87,7 +90,13 @@ impl<R: Real> Integrator<R> for Verlet<R> {
             parallel::for_each(out, |i, o| *o += a[i] * h);
             return;
         }
-        let (a, x, xp, h, inv_dt) = (&self.a, &state.x, &state.x_prev, dt * R::lit(0.5), R::one() / dt);
+        let (a, x, xp, h, inv_dt) = (
+            &self.a,
+            &state.x,
+            &state.x_prev,
+            dt * R::lit(0.5),
+            R::one() / dt,
+        );
         parallel::for_each(out, |i, o| *o = (x[i] - xp[i]) * inv_dt + a[i] * h);
     }
 
@@ -102,9 +111,16 @@ impl<R: Real> Integrator<R> for Verlet<R> {
         self.fresh = false;
     }
 
-    fn change_dt(&mut self, sys: &mut System<R>, state: &mut State<R>, old: R, new: R) -> Result<()> {
+    fn change_dt(
+        &mut self,
+        sys: &mut System<R>,
+        state: &mut State<R>,
+        old: R,
+        new: R,
+    ) -> Result<()> {
         self.ensure_acceleration(sys, state, old);
-        let (inv_old, half_old, half_new2) = (R::one() / old, old * R::lit(0.5), new * new * R::lit(0.5));
+        let (inv_old, half_old, half_new2) =
+            (R::one() / old, old * R::lit(0.5), new * new * R::lit(0.5));
         let (a, x) = (&self.a, &state.x);
         parallel::for_each(&mut state.x_prev, |i, xp| {
             let v = (x[i] - *xp) * inv_old + a[i] * half_old;
