@@ -1,7 +1,7 @@
 //! Criterion benches: a cloth step for every integrator, in f32 and f64, and the fixed-step
 //! loop overhead on a tiny scene. Run with `cargo bench -p sprung`.
 
-use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use sprung::forces::Gravity;
 use sprung::{ClothDesc, IntegratorKind, ModelBuilder, Real, SpringParams, World};
 
@@ -36,9 +36,13 @@ fn integrators(c: &mut Criterion) {
     for kind in IntegratorKind::ALL {
         let mut w32 = cloth::<f32>(n, kind);
         g.throughput(Throughput::Elements(w32.model().springs.len() as u64));
-        g.bench_function(BenchmarkId::new(kind.name(), "f32"), |b| b.iter(|| w32.step().expect("stable")));
+        g.bench_function(BenchmarkId::new(kind.name(), "f32"), |b| {
+            b.iter(|| w32.step().expect("stable"))
+        });
         let mut w64 = cloth::<f64>(n, kind);
-        g.bench_function(BenchmarkId::new(kind.name(), "f64"), |b| b.iter(|| w64.step().expect("stable")));
+        g.bench_function(BenchmarkId::new(kind.name(), "f64"), |b| {
+            b.iter(|| w64.step().expect("stable"))
+        });
     }
     g.finish();
 }
@@ -49,7 +53,9 @@ fn sizes(c: &mut Criterion) {
     for n in [64usize, 256] {
         let mut w = cloth::<f32>(n, IntegratorKind::SymplecticEuler);
         g.throughput(Throughput::Elements(w.model().springs.len() as u64));
-        g.bench_function(BenchmarkId::from_parameter(n), |b| b.iter(|| w.step().expect("stable")));
+        g.bench_function(BenchmarkId::from_parameter(n), |b| {
+            b.iter(|| w.step().expect("stable"))
+        });
     }
     g.finish();
 }
