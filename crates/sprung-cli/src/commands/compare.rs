@@ -62,7 +62,7 @@ pub fn run(
     let has_analytic = scene.analytic().is_some();
     let mut panels = Vec::new();
     println!(
-        "{:<18} {:>13} {:>13} {:>10} {:>14}  {}",
+        "{:<18} {:>13} {:>13} {:>10} {:>14}  status",
         "integrator",
         "energy drift",
         "max |error|",
@@ -72,7 +72,6 @@ pub fn run(
         } else {
             "position err"
         },
-        "status"
     );
     let mut unstable = false;
     for kind in kinds {
