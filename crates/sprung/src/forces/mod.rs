@@ -9,7 +9,7 @@ mod drag;
 mod gravity;
 mod springs;
 
-pub use control::{ControlForce, ControlProfile, ParticleClosure};
+pub use control::{ControlForce, ControlProfile, ParticleClosure, interpolate};
 pub use drag::Drag;
 pub use gravity::Gravity;
 pub use springs::SpringForces;
