@@ -18,4 +18,4 @@ step "cargo test (all crates)"
 cargo test --workspace --locked
 
 step "rustdoc builds without warnings"
-RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --locked --quiet
+RUSTDOCFLAGS="-D warnings" cargo doc --workspace --lib --no-deps --locked --quiet

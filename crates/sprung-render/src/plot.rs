@@ -302,8 +302,8 @@ fn values_at_finite_t<'a>(t: &'a [f64], series: &'a [Series]) -> impl Iterator<I
     })
 }
 
-/// Line plot of several series against t (energy.png): title, axis labels "t [s]" and
-/// "energy [J]", a legend, 900x500.
+/// Line plot of several series against t (energy.png): title, axis labels "t \[s\]" and
+/// "energy \[J\]", a legend, 900x500.
 pub fn plot_series(
     path: &Path,
     title: &str,
