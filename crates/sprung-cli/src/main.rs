@@ -1,6 +1,7 @@
 //! `sprung`: run, draw, check and compare scenes from the command line.
 
 mod commands;
+mod draw;
 mod output;
 mod sim;
 

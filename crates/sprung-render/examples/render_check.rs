@@ -62,6 +62,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         rest_lengths: Some(&rest),
         triangles: &triangles,
         pinned: &pinned,
+        ..Topology::default()
     };
     let opts = ViewOptions {
         title: Some("render check: 12x12 cloth".into()),

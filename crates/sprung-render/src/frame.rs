@@ -90,6 +90,7 @@ pub fn render_rgba(topo: &Topology, frame: &Frame, camera: &Camera, opts: &ViewO
     let mid = (near + far) / 2.0;
     let scale = |z: f32| (mid / z).clamp(0.5, 2.0);
 
+    crate::colliders::draw(&mut pm, topo, frame, camera, &depth01);
     draw_triangles(&mut pm, topo, frame, camera, &get, &depth01);
 
     let mut items: Vec<(f32, usize, Item)> = Vec::with_capacity(topo.edges.len() + proj.len());

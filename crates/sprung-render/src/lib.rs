@@ -6,6 +6,7 @@
 #![warn(missing_docs)]
 
 mod camera;
+mod colliders;
 mod frame;
 mod gif_out;
 mod io;
@@ -15,6 +16,7 @@ mod text;
 use std::path::{Path, PathBuf};
 
 pub use camera::Camera;
+pub use colliders::{ColliderShape, ColliderView};
 pub use frame::render_rgba;
 pub use plot::{Panel, Series, plot_panels, plot_series};
 
@@ -29,6 +31,9 @@ pub struct Topology<'a> {
     pub triangles: &'a [[u32; 3]],
     /// Per particle: whether it is pinned (drawn as a small dark square); empty means none.
     pub pinned: &'a [bool],
+    /// Obstacles drawn as grey solids behind the bodies (moved to each frame's time); empty
+    /// means none.
+    pub colliders: &'a [ColliderView],
 }
 
 /// Particle positions at one instant.

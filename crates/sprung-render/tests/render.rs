@@ -82,6 +82,7 @@ impl Cloth {
             rest_lengths: Some(&self.rest),
             triangles: &self.triangles,
             pinned: &self.pinned,
+            ..Topology::default()
         }
     }
 }

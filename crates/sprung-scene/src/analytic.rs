@@ -94,7 +94,11 @@ pub(crate) fn recognise(scene: &Scene) -> Option<Analytic> {
         VelocityDamping::None => true,
         VelocityDamping::Exact(d) | VelocityDamping::Linear(d) => d == 0.0,
     };
-    if !undamped || !scene.events.is_empty() || !scene.ropes.is_empty() || !scene.cloths.is_empty()
+    if !undamped
+        || !scene.events.is_empty()
+        || !scene.explosions.is_empty()
+        || !scene.ropes.is_empty()
+        || !scene.cloths.is_empty()
     {
         return None;
     }
@@ -102,7 +106,7 @@ pub(crate) fn recognise(scene: &Scene) -> Option<Analytic> {
     for f in &scene.forces {
         match f {
             ForceSpec::Gravity { g: gi } => g = add_scaled(g, *gi, 1.0),
-            ForceSpec::Drag { .. } | ForceSpec::Control { .. } => return None,
+            _ => return None, // drag, control and the physics.rs forces have no closed form here
         }
     }
     let ps = &scene.particles;

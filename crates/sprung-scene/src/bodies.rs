@@ -5,7 +5,7 @@ use sprung::{ClothDesc, RopeDesc, SpringParams};
 use crate::parse::{DEFAULT_RADIUS, MAX_PARTICLES};
 use crate::reader::{Item, Res, Table};
 
-const ROPE_KEYS: [&str; 10] = [
+const ROPE_KEYS: [&str; 14] = [
     "name",
     "start",
     "end",
@@ -16,6 +16,10 @@ const ROPE_KEYS: [&str; 10] = [
     "damping",
     "bending",
     "pin",
+    "yield_strain",
+    "creep_rate",
+    "max_plastic_strain",
+    "break_strain",
 ];
 const CLOTH_KEYS: [&str; 14] = [
     "name",
@@ -39,7 +43,8 @@ pub const PIN_SETS: [&str; 3] = ["corners_first_row", "first_row", "corners"];
 /// `{ stiffness = .., damping = .. }`.
 fn spring_params(i: &Item) -> Res<SpringParams> {
     let t = i.table()?;
-    t.check_keys(&["stiffness", "damping"])?;
+    // The plasticity and breaking keys are read by soft.rs.
+    t.check_keys(&crate::soft::FAMILY_KEYS)?;
     Ok(SpringParams::new(
         t.get("stiffness", Item::non_negative)?,
         t.or("damping", 0.0, Item::non_negative)?,

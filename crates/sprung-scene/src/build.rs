@@ -91,8 +91,11 @@ pub(crate) fn build<R: Real>(scene: &Scene) -> Result<World<R>, SceneError> {
     let locs = &scene.locs;
     let layout = Layout::of(scene);
     let mut b = ModelBuilder::new();
-    for p in &scene.particles {
-        b.add_particle(*p);
+    for (p, &q) in scene.particles.iter().zip(&scene.charges) {
+        let i = b.add_particle(*p);
+        if q != 0.0 {
+            b.set_charge(i, q);
+        }
     }
     // Springs before bodies, so that spring s of an engine error is `[[springs]]` s.
     for s in &scene.springs {
@@ -104,6 +107,15 @@ pub(crate) fn build<R: Real>(scene: &Scene) -> Result<World<R>, SceneError> {
     for (c, loc) in scene.cloths.iter().zip(&locs.cloths) {
         b.cloth(c).map_err(|e| at(scene, Some(loc), &e))?;
     }
+    // Soft bodies and hair after the cloths, then every body's spring limits (soft.rs).
+    let names = scene.ropes.iter().map(|r| r.name.clone());
+    let names = names.chain(scene.cloths.iter().map(|c| c.name.clone()));
+    let named = names
+        .zip(layout.bodies.iter().map(|b| b.1.clone()))
+        .collect();
+    let hair = crate::soft_parse::build(&scene.soft, &mut b, named, &|l, e| {
+        l.error(&scene.origin, e.to_string())
+    })?;
     let (model, state) = b
         .finalize::<R>()
         .map_err(|e| at(scene, locate(scene, &layout, &e).as_ref(), &e))?;
@@ -130,7 +142,17 @@ pub(crate) fn build<R: Real>(scene: &Scene) -> Result<World<R>, SceneError> {
                     .add_control_force(force)
                     .map_err(|e| at(scene, Some(loc), &e))?;
             }
+            other => {
+                if let Some(force) = crate::physics::build::<R>(other) {
+                    world.add_force(force.map_err(|e| at(scene, Some(loc), &e))?);
+                }
+            }
         }
+    }
+    for (ex, loc) in scene.explosions.iter().zip(&locs.explosions) {
+        world
+            .add_explosion(*ex)
+            .map_err(|e| at(scene, Some(loc), &e))?;
     }
     for (ev, loc) in scene.events.iter().zip(&locs.events) {
         let event = ScheduledEvent {
@@ -142,6 +164,8 @@ pub(crate) fn build<R: Real>(scene: &Scene) -> Result<World<R>, SceneError> {
             .schedule(event)
             .map_err(|e| at(scene, Some(loc), &e))?;
     }
+    // Colliders, particle collisions, attachments, hair paths, pressure (contact.rs).
+    crate::contact_apply::apply(scene, &mut world, &hair)?;
     Ok(world)
 }
 

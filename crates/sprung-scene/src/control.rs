@@ -18,9 +18,11 @@ pub(crate) struct BodyInfo {
 }
 
 /// Force types.
-pub const FORCE_TYPES: [&str; 3] = ["gravity", "drag", "control"];
+pub const FORCE_TYPES: [&str; 9] = [
+    "gravity", "drag", "control", "nbody", "wind", "buoyancy", "electric", "magnetic", "air_drag",
+];
 /// Event types.
-pub const EVENT_TYPES: [&str; 2] = ["impulse", "teleport"];
+pub const EVENT_TYPES: [&str; 3] = ["impulse", "teleport", "explosion"];
 /// Earth's gravity, the default `g`.
 pub const EARTH_G: [f64; 3] = [0.0, -9.81, 0.0];
 
@@ -44,7 +46,11 @@ fn keys<'k>(extra: &[&'k str]) -> Vec<&'k str> {
 }
 
 pub(crate) fn parse_force(t: &Table, count: usize, bodies: &[BodyInfo]) -> Res<ForceSpec> {
-    match kind(t, "force type", &FORCE_TYPES)? {
+    let ty = kind(t, "force type", &FORCE_TYPES)?;
+    if let Some(spec) = crate::physics::parse(ty, t)? {
+        return Ok(spec); // nbody, wind, buoyancy, electric, magnetic, air_drag
+    }
+    match ty {
         "gravity" => {
             t.check_keys(&keys(&["g"]))?;
             Ok(ForceSpec::Gravity {
@@ -131,7 +137,7 @@ fn list_preview(p: &[usize]) -> String {
 
 /// `particles = [..]` (global), or `body = ".."` (all its particles), or `body` + `indices`
 /// (local: an integer, or `[i, j]` on a cloth).
-fn target(t: &Table, count: usize, bodies: &[BodyInfo]) -> Res<Target> {
+pub(crate) fn target(t: &Table, count: usize, bodies: &[BodyInfo]) -> Res<Target> {
     let (particles, description) = match (t.opt("particles"), t.opt("body")) {
         (Some(_), Some(b)) => return Err(b.err("give either particles or body, not both")),
         (None, None) => {

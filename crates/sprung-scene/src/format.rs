@@ -113,6 +113,18 @@ pub enum ForceSpec {
         /// The force.
         profile: ControlSpec,
     },
+    /// N-body gravity (physics.md §4).
+    NBody(sprung::forces::NBodyParams),
+    /// Wind on cloth triangles and lone particles.
+    Wind(sprung::forces::WindParams),
+    /// Buoyancy in a fluid half-space.
+    Buoyancy(sprung::forces::Buoyancy),
+    /// A uniform electric field and Coulomb's law between charges.
+    Electric(sprung::forces::ElectricParams),
+    /// A magnetic field: uniform and point dipoles.
+    Magnetic(sprung::forces::Magnetic),
+    /// Quadratic air drag per particle.
+    AirDrag(sprung::forces::AirDrag),
 }
 
 /// One `[[events]]` entry: an impulse or teleport at a time.
@@ -138,6 +150,7 @@ pub(crate) struct Locs {
     pub cloths: Vec<Loc>,
     pub forces: Vec<Loc>,
     pub events: Vec<Loc>,
+    pub explosions: Vec<Loc>,
 }
 
 /// A scene: the simulation settings and everything in it, validated.
@@ -151,6 +164,8 @@ pub struct Scene {
     pub simulation: Simulation,
     /// `[[particles]]`, global indices 0..
     pub particles: Vec<Particle>,
+    /// Electric charge of each `[[particles]]` entry, coulombs (0 when not given).
+    pub charges: Vec<f64>,
     /// `[[springs]]`.
     pub springs: Vec<SpringSpec>,
     /// `[[ropes]]`.
@@ -159,9 +174,15 @@ pub struct Scene {
     pub cloths: Vec<ClothDesc>,
     /// `[[forces]]`, in file order.
     pub forces: Vec<ForceSpec>,
-    /// `[[events]]`, in file order.
+    /// `[[events]]`, in file order (explosions apart).
     pub events: Vec<EventSpec>,
+    /// `[[events]]` of type `explosion`, in file order.
+    pub explosions: Vec<sprung::Explosion>,
     /// What the file is called in messages.
+    /// `[[soft_bodies]]`, `[[hair]]` and the spring limits of every body (soft.rs).
+    pub soft: crate::soft::SoftBodies,
+    /// `[[colliders]]`, `[collisions]`, `[[attachments]]` (contact.rs).
+    pub contact: crate::contact::Contact,
     pub(crate) origin: String,
     pub(crate) locs: Locs,
 }
@@ -213,6 +234,7 @@ impl Scene {
                 .iter()
                 .map(|c| c.width * c.height)
                 .sum::<usize>()
+            + self.soft.particle_count()
     }
 
     /// Number of springs the scene makes.
@@ -222,7 +244,7 @@ impl Scene {
         self.springs.len() + s + h + b
     }
 
-    /// Springs of ropes and cloths by family: (structural, shear, bending); the
+    /// Springs of ropes, cloths, soft bodies and hair by family: (structural, shear, bending); the
     /// `[[springs]]` (family custom) are not counted here.
     #[must_use]
     pub fn springs_by_family(&self) -> (usize, usize, usize) {
@@ -230,7 +252,8 @@ impl Scene {
             .ropes
             .iter()
             .map(rope_springs)
-            .chain(self.cloths.iter().map(cloth_springs));
+            .chain(self.cloths.iter().map(cloth_springs))
+            .chain([self.soft.springs_by_family()]);
         all.fold((0, 0, 0), |(a, b, c), (x, y, z)| (a + x, b + y, c + z))
     }
 
@@ -248,6 +271,10 @@ impl Scene {
             p.dedup();
             cloth_pins += p.len();
         }
-        self.particles.iter().filter(|p| p.pinned).count() + ropes.sum::<usize>() + cloth_pins
+        self.particles.iter().filter(|p| p.pinned).count()
+            + ropes.sum::<usize>()
+            + cloth_pins
+            + self.soft.pinned_count()
+            + self.contact.kinematic_count()
     }
 }

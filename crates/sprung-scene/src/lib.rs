@@ -15,7 +15,7 @@
 //! name = "hanging_rope"                  # optional, default: the file stem
 //!
 //! [simulation]
-//! integrator = "symplectic_euler"        # euler | symplectic_euler | leapfrog | velocity_verlet | verlet | rk4
+//! integrator = "symplectic_euler"        # euler | symplectic_euler | leapfrog | velocity_verlet | verlet | rk4 | boris
 //! dt = 0.001                             # seconds, > 0
 //! duration = 5.0                         # seconds (steps = duration / dt, rounded up); OR steps = 5000
 //! record_every = 10                      # steps between recorded frames, >= 1, default 1
@@ -30,6 +30,9 @@
 //! mass = 1.0                             # kg, > 0
 //! radius = 0.02                          # m, optional, >= 0, default 0.01
 //! pinned = false                         # optional
+//! charge = 0.0                           # C, optional (electric and magnetic forces act on it)
+//!                                        # many particles: particles = [{ x = [..], mass = 1 }, ..]
+//!                                        # before the first [table] (scenes/galaxy.toml)
 //!
 //! [[springs]]                            # between global particle indices: [[particles]] first,
 //! a = 0                                  # then ropes, then cloths, each in file order
@@ -76,6 +79,39 @@
 //!                                        # body: an index, or [i, j] on a cloth)
 //! force = [0, 0, 1]                      # N on each particle, constant; OR
 //!                                        # keyframes = [[t, fx, fy, fz], ...], t strictly increasing
+//! [[forces]]
+//! type = "nbody"                         # pairwise gravity, physics.md §4
+//! G = 6.6743e-11                         # m³/(kg·s²), > 0 (default: Newton's constant)
+//! softening = 0.0                        # ε, m, >= 0: (r² + ε²)^{3/2}
+//! method = "direct"                      # "direct" (O(N²), exact) | "barnes_hut" (O(N log N))
+//! theta = 0.5                            # barnes_hut only: opening angle in [0, 1] (0 = exact)
+//! [[forces]]
+//! type = "wind"                          # on cloth triangles ½ρ·C·A·(n·u)·|u|·n and lone
+//! velocity = [5, 0, 0]                   # particles ½ρ·C·A·|u|·u; m/s, the base wind
+//! keyframes = [[0, -5, 0, 0], [1, 0, 0, 0]]   # optional, [t, vx, vy, vz] added to velocity
+//! gusts = [{ amplitude = [0, 0, 2], frequency = 0.7, phase = 0.0 }]   # optional, added:
+//!                                        # amplitude·sin(2π·frequency·t + phase); give at
+//!                                        # least one of velocity, keyframes, gusts
+//! density = 1.2                          # kg/m³, > 0;  drag_coefficient = 1.0 (> 0)
+//! particle_area = 0.01                   # m² per lone particle, >= 0 (default π·radius²)
+//! [[forces]]
+//! type = "buoyancy"                      # fluid below the surface: f = ρ_f·V_sub·|g| up
+//! surface = 0.0                          # m, height along −g;  density = 1000.0 (kg/m³, > 0)
+//! g = [0, -9.81, 0]                      # non-zero (says which way is up)
+//! drag = 0.0                             # N·s/m, >= 0: linear fluid drag × submerged fraction
+//! [[forces]]
+//! type = "electric"                      # on charges: f = q·E, and Coulomb between them
+//! E = [0, 0, 1]                          # V/m, optional
+//! coulomb = { k = 8.9875517923e9, softening = 0.0, method = "direct" }   # optional; also
+//!                                        # theta with method = "barnes_hut"; E or coulomb needed
+//! [[forces]]
+//! type = "magnetic"                      # f = q·v × B (the boris integrator rotates exactly)
+//! B = [0, 1, 0]                          # tesla, optional
+//! dipoles = [{ position = [0, 0, 0], moment = [0, 1, 0] }]   # optional point dipoles, A·m²
+//! [[forces]]
+//! type = "air_drag"                      # f = −½·ρ·C_d·A·|v|·v on every particle
+//! density = 1.2                          # kg/m³ (> 0); drag_coefficient = 0.47 (> 0)
+//! area = 0.01                            # m², > 0 (default π·radius²)
 //!
 //! [[events]]
 //! type = "impulse"                       # or "teleport"
@@ -84,6 +120,92 @@
 //! particles = [5]                        # or body, or body + indices, as for control forces
 //! impulse = [0, 2, 0]                    # N·s on each particle (impulse); for teleport:
 //!                                        # offset = [0.1, 0, 0] in metres
+//! [[events]]
+//! type = "explosion"                     # a shock wave, physics.md §4: each particle gets one
+//! time = 0.5                             # radial impulse S / max(r, r_min)² when the front
+//! centre = [0, 0, 0]                     # R(t) = speed·(t − time) passes it; s, >= 0; m
+//! speed = 10.0                           # m/s, > 0
+//! strength = 0.01                        # S, N·s·m², >= 0
+//! shell_width = 0.0                      # m, >= 0: spreads the impulse over the steps the
+//!                                        # shell [R − w, R] overlaps the particle
+//! min_radius = 0.1                       # m, > 0 (default 0.1)
+//! ```
+//!
+//! Deformable bodies and contact (physics.md §5, §6). Particle indices: `[[particles]]`,
+//! ropes, cloths, then soft bodies, then hair, each in file order.
+//!
+//! ```toml
+//! # Every spring family table (cloth structural/shear/bending, rope bending, soft bodies,
+//! # hair) may add plasticity and breaking (the rule: sprung::plasticity); a rope may give
+//! # them at its top level for its neighbour springs:
+//! structural = { stiffness = 800.0, damping = 1.0,
+//!                yield_strain = 0.05,            # >= 0: beyond |strain| 5 % the rest length creeps
+//!                creep_rate = 10.0,              # 1/s, >= 0 (default: at once); needs yield_strain
+//!                max_plastic_strain = 0.3,       # >= 0 (default: no cap)
+//!                break_strain = 0.5 }            # > 0: stretched beyond 50 % the spring is removed
+//!
+//! [[soft_bodies]]
+//! type = "lattice"                       # nx × ny × nz particles; particle (i, j, k) is local
+//! name = "jelly"                         # index (k·ny + j)·nx + i; default name "soft0", ...
+//! origin = [0, 1, 0]                     # m, particle (0, 0, 0)
+//! size = [6, 6, 6]                       # whole numbers >= 1
+//! spacing = 0.05                         # m, > 0
+//! particle_mass = 0.01                   # kg;  radius = 0.01 (m, optional)
+//! velocity = [0, 0, 0]                   # m/s, optional
+//! structural = { stiffness = 500.0 }     # axis neighbours; leave out for loose particles
+//! shear = { stiffness = 200.0 }          # optional: face and body diagonals
+//! bending = { stiffness = 50.0 }         # optional: two apart along each axis
+//! jitter = 0.0                           # optional, [0, 0.5): random offset × spacing
+//! pins = ["x_min", [0, 0, 0]]            # optional: faces x_min .. z_max, or [i, j, k]
+//! [[soft_bodies]]
+//! type = "mesh"                          # a surface mesh; its edges become springs
+//! path = "meshes/icosphere.obj"          # OBJ file, relative to the scene file
+//! scale = 0.3                            # optional, > 0;  offset = [0, 1, 0] (m, optional)
+//! particle_mass = 0.01                   # kg per vertex;  radius, velocity optional
+//! structural = { stiffness = 300.0 }     # edge springs
+//! bending = { stiffness = 30.0 }         # optional: across each edge of two triangles
+//! pressure = { nrt = 1000.0, ambient = "rest" }  # optional, closed surface: P = nRT/V (J)
+//!                                        # against ambient (Pa, >= 0, default 0; "rest": nRT/V₀)
+//!
+//! [[hair]]
+//! name = "hair"                          # default "hair0", ...
+//! scalp = { center = [0, 1.5, 0], radius = 0.15, cap = 75 }  # roots on a spherical cap
+//!                                        # (cap: degrees from the top, default 90); OR
+//!                                        # line = { start = [..], end = [..], direction = [0, -1, 0] }
+//! strands = 80                           # >= 1
+//! segments = 12                          # springs per strand, >= 1
+//! length = 0.35                          # m, along the strand's axis
+//! particle_mass = 0.0005                 # kg;  radius = 0.01 (m, optional)
+//! structural = { stiffness = 60.0 }      # neighbour springs
+//! bending = { stiffness = 6.0 }          # optional: springs i–i+2 and i–i+3 (keep the curl)
+//! curl = { radius = 0.01, turns = 3 }    # optional helix
+//! follow = "head"                        # optional: the roots (pinned) move with a collider's
+//!                                        # keyframes; OR keyframes = [[t, dx, dy, dz], ...]
+//!
+//! [[colliders]]
+//! type = "plane"                         # plane | sphere | box | capsule
+//! name = "ground"                        # optional, unique, default "collider0", ...
+//! point = [0, 0, 0]                      # plane: a point (default origin) and the outward
+//! normal = [0, 1, 0]                     # normal (default +y); the solid is behind it
+//! # sphere: center, radius;  box: center, half_extents, rotation = [rx, ry, rz] (degrees
+//! # about x, then y, then z; optional);  capsule: a, b, radius
+//! restitution = 0.5                      # [0, 1], default 0
+//! friction = 0.3                         # μ, >= 0; or { static = 0.5, dynamic = 0.3 }
+//! keyframes = [[0, 0, 0, 0], [1, 0.5, 0, 0]]  # optional: [t, dx, dy, dz] offsets, t increasing
+//!
+//! [collisions]
+//! particles = true                       # particle–particle collisions (spatial hash)
+//! thickness = 0.0                        # m, >= 0: smallest contact distance (cloth thickness)
+//! restitution = 0.0                      # [0, 1];  friction = 0.0 as for colliders
+//! iterations = 2                         # passes over the pairs per step, 1..=64
+//!
+//! [[attachments]]
+//! type = "point"                         # point | particle | path
+//! particles = [3]                        # or body (+ indices), as for control forces
+//! point = [0, 1, 0]                      # point: m (default: where the particle is)
+//! # particle: to = 7 (global index: joined at the present offset);
+//! # path: keyframes = [[t, dx, dy, dz], ...] (offsets from where it is) or follow = "collider"
+//! release = 2.0                          # optional: s, when it lets go
 //! ```
 //!
 //! Integers are accepted wherever a number is expected; counts and indices must be
@@ -92,10 +214,17 @@
 mod analytic;
 mod bodies;
 mod build;
+mod contact;
+mod contact_apply;
 mod control;
 mod format;
+mod hair_parse;
+mod obj;
 mod parse;
+mod physics;
 mod reader;
+mod soft;
+mod soft_parse;
 mod spans;
 mod summary;
 
@@ -103,11 +232,16 @@ use std::path::Path;
 
 pub use analytic::Analytic;
 pub use bodies::PIN_SETS;
+pub use contact::{ATTACHMENT_TYPES, AttachSpec, COLLIDER_TYPES, Contact};
 pub use control::{EARTH_G, EVENT_TYPES, FORCE_TYPES};
 pub use format::{
     ControlSpec, EventSpec, ForceSpec, Precision, Scene, Simulation, SpringSpec, Target,
 };
 pub use parse::{DEFAULT_RADIUS, MAX_PARTICLES, MAX_STEPS};
+pub use soft::{
+    FAMILY_KEYS, HairSpec, LATTICE_FACES, LimitSpec, PressureSpec, SOFT_BODY_TYPES, SoftBodies,
+    SoftBodySpec,
+};
 pub use spans::{SceneError, line_col};
 
 /// The demo scene, embedded so that `sprung demo` needs no file.

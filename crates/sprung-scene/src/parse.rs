@@ -19,7 +19,7 @@ pub const MAX_STEPS: u64 = 1_000_000_000_000;
 /// Default particle radius, metres.
 pub const DEFAULT_RADIUS: f64 = 0.01;
 
-const TOP_KEYS: [&str; 8] = [
+const TOP_KEYS: [&str; 13] = [
     "name",
     "simulation",
     "particles",
@@ -28,6 +28,11 @@ const TOP_KEYS: [&str; 8] = [
     "cloths",
     "forces",
     "events",
+    "soft_bodies",
+    "hair",
+    "colliders",
+    "collisions",
+    "attachments",
 ];
 const SIM_KEYS: [&str; 7] = [
     "integrator",
@@ -38,7 +43,7 @@ const SIM_KEYS: [&str; 7] = [
     "precision",
     "damping",
 ];
-const PARTICLE_KEYS: [&str; 5] = ["x", "v", "mass", "radius", "pinned"];
+const PARTICLE_KEYS: [&str; 6] = ["x", "v", "mass", "radius", "pinned", "charge"];
 const SPRING_KEYS: [&str; 5] = ["a", "b", "stiffness", "damping", "rest_length"];
 /// Parses and checks a scene.
 pub(crate) fn parse(text: &str, origin: &str, source: Option<PathBuf>) -> Res<Scene> {
@@ -70,8 +75,10 @@ pub(crate) fn parse(text: &str, origin: &str, source: Option<PathBuf>) -> Res<Sc
     let simulation = simulation(&root.get("simulation", Item::table)?, &mut locs)?;
 
     let mut particles = Vec::new();
+    let mut charges = Vec::new();
     for t in root.tables("particles")? {
         particles.push(particle(&t)?);
+        charges.push(t.or("charge", 0.0, Item::number)?);
         locs.particles.push(t.loc());
     }
     if particles.len() > MAX_PARTICLES {
@@ -79,26 +86,28 @@ pub(crate) fn parse(text: &str, origin: &str, source: Option<PathBuf>) -> Res<Sc
     }
     let mut count = particles.len();
     let mut bodies: Vec<BodyInfo> = Vec::new();
-    let mut add_body = |t: &Table, name: &str, n: usize, grid: Option<(usize, usize)>| -> Res<()> {
-        if bodies.iter().any(|b| b.name == name) {
-            return Err(t.err(format!(
-                "a body called '{name}' already exists; body names must be unique"
-            )));
-        }
-        if n > MAX_PARTICLES - count {
-            return Err(t.err(format!(
-                "the scene would have more than {MAX_PARTICLES} particles"
-            )));
-        }
-        bodies.push(BodyInfo {
-            name: name.to_string(),
-            first: count,
-            count: n,
-            grid,
-        });
-        count += n;
-        Ok(())
-    };
+    let colliders = crate::contact::colliders(&root)?;
+    let mut add_body =
+        |t: &Table, name: &str, n: usize, grid: Option<(usize, usize)>| -> Res<usize> {
+            if bodies.iter().any(|b| b.name == name) {
+                return Err(t.err(format!(
+                    "a body called '{name}' already exists; body names must be unique"
+                )));
+            }
+            if n > MAX_PARTICLES - count {
+                return Err(t.err(format!(
+                    "the scene would have more than {MAX_PARTICLES} particles"
+                )));
+            }
+            bodies.push(BodyInfo {
+                name: name.to_string(),
+                first: count,
+                count: n,
+                grid,
+            });
+            count += n;
+            Ok(count - n)
+        };
     let mut ropes = Vec::new();
     for (k, t) in root.tables("ropes")?.iter().enumerate() {
         let r = rope(t, k)?;
@@ -114,6 +123,15 @@ pub(crate) fn parse(text: &str, origin: &str, source: Option<PathBuf>) -> Res<Sc
         locs.cloths.push(t.loc());
     }
 
+    // Soft bodies and hair come after the cloths (soft.rs); limits of every body's springs.
+    let dir = source.as_deref().and_then(Path::parent);
+    let mut soft = crate::soft_parse::parse(&root, dir, &colliders.0, &mut add_body)?;
+    let names: Vec<String> = ropes
+        .iter()
+        .map(|r: &sprung::RopeDesc| r.name.clone())
+        .chain(cloths.iter().map(|c: &sprung::ClothDesc| c.name.clone()))
+        .collect();
+    crate::soft::rope_and_cloth_limits(&root, &names, &mut soft.limits)?;
     let mut springs = Vec::new();
     for t in root.tables("springs")? {
         springs.push(spring(&t, count)?);
@@ -125,20 +143,31 @@ pub(crate) fn parse(text: &str, origin: &str, source: Option<PathBuf>) -> Res<Sc
         locs.forces.push(t.loc());
     }
     let mut events = Vec::new();
+    let mut explosions = Vec::new();
     for t in root.tables("events")? {
+        if crate::physics::is_explosion(&t) {
+            explosions.push(crate::physics::explosion(&t)?);
+            locs.explosions.push(t.loc());
+            continue;
+        }
         events.push(parse_event(&t, count, &bodies)?);
         locs.events.push(t.loc());
     }
+    let contact = crate::contact::parse(&root, colliders, count, &bodies)?;
     Ok(Scene {
+        soft,
+        contact,
         name,
         source,
         simulation,
         particles,
+        charges,
         springs,
         ropes,
         cloths,
         forces,
         events,
+        explosions,
         origin: origin.to_string(),
         locs,
     })

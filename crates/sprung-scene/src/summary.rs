@@ -79,6 +79,7 @@ impl Scene {
         for c in &self.cloths {
             bodies.push(format!("cloth '{}' ({} x {})", c.name, c.width, c.height));
         }
+        bodies.extend(self.soft.describe());
         let _ = writeln!(
             o,
             "  bodies: {}",
@@ -113,6 +114,7 @@ impl Scene {
                         target.description
                     )
                 }
+                other => crate::physics::describe(other).unwrap_or_default(),
             })
             .collect();
         let _ = writeln!(
@@ -124,7 +126,7 @@ impl Scene {
                 forces.join("; ")
             }
         );
-        let events: Vec<String> = self
+        let mut events: Vec<String> = self
             .events
             .iter()
             .map(|e| match e.what {
@@ -142,6 +144,23 @@ impl Scene {
                 ),
             })
             .collect();
+        events.extend(
+            self.explosions
+                .iter()
+                .map(crate::physics::describe_explosion),
+        );
+        let charged = self.charges.iter().filter(|&&q| q != 0.0).count();
+        if charged > 0 {
+            let _ = writeln!(o, "  charged particles: {charged}");
+        }
+        for line in self
+            .soft
+            .describe_limits()
+            .into_iter()
+            .chain(self.contact.describe())
+        {
+            let _ = writeln!(o, "  {line}");
+        }
         let _ = write!(
             o,
             "  events: {}",

@@ -30,7 +30,11 @@ fn check_counts<R: Real>(scene: &Scene, world: &World<R>) {
     assert_eq!(scene.spring_count(), m.springs.len(), "{}", scene.name);
     let pinned = (0..m.particle_count()).filter(|&i| m.is_pinned(i)).count();
     assert_eq!(scene.pinned_count(), pinned, "{}", scene.name);
-    assert_eq!(m.bodies.len(), scene.ropes.len() + scene.cloths.len());
+    let soft = scene.soft.soft_bodies.len() + scene.soft.hair.len();
+    assert_eq!(
+        m.bodies.len(),
+        scene.ropes.len() + scene.cloths.len() + soft
+    );
 }
 
 #[test]

@@ -9,6 +9,15 @@ use crate::model::{Body, BodyKind, Incidence, Model, SpringFamily, SpringParams,
 use crate::real::{Real, vec3_from};
 use crate::state::State;
 
+mod hair;
+mod lattice;
+mod limits;
+mod mesh;
+
+pub use hair::{Curl, HairDesc, Scalp};
+pub use lattice::LatticeDesc;
+pub use mesh::MeshDesc;
+
 /// A particle to add.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Particle {
@@ -131,6 +140,8 @@ pub struct ModelBuilder {
     charges: Vec<(usize, f64)>,
     /// The first error of a call that cannot fail on the spot; `finalize` returns it.
     error: Option<Error>,
+    /// Yield, creep and break limits set with `set_spring_limits`, by spring.
+    spring_limits: Vec<(usize, crate::plasticity::SpringLimits)>,
 }
 
 impl ModelBuilder {
@@ -456,6 +467,8 @@ impl ModelBuilder {
             stiffness: Vec::with_capacity(s_count),
             damping: Vec::with_capacity(s_count),
             family: self.spring_family.clone(),
+            limits: Vec::new(),
+            rest_length0: Vec::new(),
         };
         for (s, &[a, b]) in self.spring_ends.iter().enumerate() {
             for end in [a, b] {
@@ -489,6 +502,8 @@ impl ModelBuilder {
             springs.stiffness.push(R::lit(p.stiffness));
             springs.damping.push(R::lit(p.damping));
         }
+        (springs.limits, springs.rest_length0) =
+            crate::plasticity::pack_limits(s_count, &self.spring_limits, &springs.rest_length);
         let incidence = Incidence::build(n, &springs.a, &springs.b);
         let model = Model {
             mass,

@@ -1,6 +1,7 @@
 //! Control: what the user applies — impulses and teleports queued for the next step
 //! (physics.md §5), events scheduled in time, and control forces (`forces::ControlForce`).
 
+use crate::explosion::ExplosionState;
 use crate::forces::ControlForce;
 use crate::real::Real;
 
@@ -36,4 +37,6 @@ pub struct Control<R: Real> {
     pub next_event: usize,
     /// Control forces, evaluated with the other forces.
     pub forces: Vec<ControlForce<R>>,
+    /// Explosions (shock waves), applied with the impulses (explosion.rs).
+    pub explosions: Vec<ExplosionState>,
 }

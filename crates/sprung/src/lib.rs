@@ -1,9 +1,10 @@
 //! # sprung
 //!
-//! A particle and mass-spring physics engine: six explicit integrators, springs with
-//! damping, gravity, drag and control forces, impulses and teleports, ropes and cloth,
-//! energy accounting and a fixed-step loop for games. Every formula is the one in
-//! `physics.md`; sections are cited in the code.
+//! A particle and mass-spring physics engine: explicit integrators (and the Boris pusher for
+//! charges), springs with damping, gravity (uniform and n-body, direct or Barnes–Hut), drag,
+//! wind, buoyancy, electric and magnetic forces, control forces, impulses, teleports and
+//! explosions, ropes and cloth, energy accounting and a fixed-step loop for games. Every
+//! formula is the one in `physics.md`; sections are cited in the code.
 //!
 //! ```
 //! use sprung::{ModelBuilder, Particle, SpringParams, World, IntegratorKind, forces::Gravity};
@@ -22,28 +23,39 @@
 //! Results are bit-identical for any number of threads: forces are gathered per particle
 //! in a fixed order and sums are taken over fixed chunks.
 
+pub mod attach;
 pub mod builder;
+pub mod collide;
 pub mod control;
 pub mod damping;
 pub mod energy;
 pub mod error;
+pub mod explosion;
 pub mod fixed_step;
 pub mod forces;
 pub mod integrators;
 pub mod model;
 pub mod parallel;
+pub mod plasticity;
 pub mod real;
 pub mod state;
 pub mod world;
 
-pub use builder::{BodyHandle, ClothDesc, ModelBuilder, Particle, RopeDesc};
+pub use attach::{AttachTarget, Attachment};
+pub use builder::{
+    BodyHandle, ClothDesc, Curl, HairDesc, LatticeDesc, MeshDesc, ModelBuilder, Particle, RopeDesc,
+    Scalp,
+};
+pub use collide::{Collider, Material, ParticleCollisions, Shape};
 pub use control::{Control, Discontinuity, ScheduledEvent};
 pub use damping::VelocityDamping;
 pub use energy::{EnergyGrowth, EnergyMonitor, EnergyReport};
 pub use error::{Error, Result};
+pub use explosion::{Explosion, ExplosionState};
 pub use fixed_step::{FixedStepLoop, FrameSteps};
 pub use integrators::IntegratorKind;
 pub use model::{Body, BodyKind, Model, SpringFamily, SpringParams, Springs};
+pub use plasticity::{BrokenSpring, SpringLimits};
 pub use real::{Real, Vec3, Vector3, vec3};
 pub use state::{State, VelocityLayout};
 pub use world::World;

@@ -1,4 +1,6 @@
-//! The model: everything a step reads but never changes.
+//! The model: everything the forces read but never change. Only the stages of `World::step`
+//! after integration change it: attachments (inv_mass of kinematic and released particles),
+//! plasticity (rest lengths) and breaking (springs, triangles, incidence, body ranges).
 //!
 //! Particle attributes are one contiguous array each (structure of arrays). A particle with
 //! `inv_mass == 0` is pinned or kinematic: forces do not move it (physics.md §1 notation).
@@ -64,6 +66,11 @@ pub struct Springs<R: Real> {
     pub damping: Vec<R>,
     /// Family of each spring.
     pub family: Vec<SpringFamily>,
+    /// Yield, creep and break limits of each spring (physics.md §6); empty when no spring
+    /// has any (see `crate::plasticity`).
+    pub limits: Vec<crate::plasticity::SpringLimits>,
+    /// Rest length ℓ₀ as built, metres, for the plastic-strain cap; empty when `limits` is.
+    pub rest_length0: Vec<R>,
 }
 
 impl<R: Real> Springs<R> {
@@ -130,6 +137,20 @@ pub enum BodyKind {
         /// Rows.
         height: usize,
     },
+    /// Strands rooted on a scalp: `strands` ropes of `per_strand` particles, root first.
+    Hair {
+        /// Number of strands.
+        strands: usize,
+        /// Particles per strand.
+        per_strand: usize,
+    },
+    /// An `nx × ny × nz` lattice: particle `(i, j, k)` is `first + (k·ny + j)·nx + i`.
+    Lattice {
+        /// Particles along x, y, z.
+        size: [usize; 3],
+    },
+    /// A surface or tetrahedral mesh whose edges are springs; particle `v` is vertex `v`.
+    Mesh,
 }
 
 /// A named group of particles, springs and triangles that a builder made together.

@@ -33,6 +33,28 @@ where
     }
 }
 
+/// Calls `f(i, &mut out[i])` for every index, in parallel tasks of `chunk` elements whatever
+/// the length: for loops whose every element is expensive (a pairwise sum over all particles),
+/// where [`PARALLEL_THRESHOLD`] would leave thousands of them on one thread. Each element is
+/// still written by one task only, so the result does not depend on the thread count.
+pub fn for_each_chunked<T, F>(out: &mut [T], chunk: usize, f: F)
+where
+    T: Send,
+    F: Fn(usize, &mut T) + Sync + Send,
+{
+    let chunk = chunk.max(1);
+    if out.len() <= chunk {
+        out.iter_mut().enumerate().for_each(|(i, o)| f(i, o));
+    } else {
+        out.par_chunks_mut(chunk).enumerate().for_each(|(c, part)| {
+            let base = c * chunk;
+            part.iter_mut()
+                .enumerate()
+                .for_each(|(k, o)| f(base + k, o));
+        });
+    }
+}
+
 /// Calls `f(i, &mut a[i], &mut b[i])` for every index; `a` and `b` have the same length.
 pub fn for_each2<A, B, F>(a: &mut [A], b: &mut [B], f: F)
 where

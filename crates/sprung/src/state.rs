@@ -5,7 +5,7 @@ use crate::real::{Real, Vec3};
 /// What `State::v` holds; set by the integrator that owns the state.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum VelocityLayout {
-    /// The velocity at the current time (euler, symplectic_euler, velocity_verlet, rk4).
+    /// The velocity at the current time (euler, symplectic_euler, velocity_verlet, rk4, boris).
     WholeStep,
     /// The velocity half a step ago, v_{n−1/2} (leapfrog, physics.md §2).
     HalfStepBehind,

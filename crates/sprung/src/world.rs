@@ -5,12 +5,14 @@
 //! 2. advance time;
 //! 3. apply the impulses and teleports queued or scheduled for this step;
 //! 4. check that every position and velocity is finite;
-//! 5. account the energy removed by damping and put in by control.
+//! 5. attachments, contacts, plasticity and breaking (world/post.rs);
+//! 6. account the energy removed by damping and put in by control.
 
 use crate::control::{Control, Discontinuity, ScheduledEvent};
 use crate::damping::VelocityDamping;
 use crate::energy::EnergyReport;
 use crate::error::{Error, Result, finite3, positive};
+use crate::explosion::{Explosion, ExplosionState};
 use crate::fixed_step::{FixedStepLoop, FrameSteps};
 use crate::forces::{ControlForce, Force, ForceContext, SpringForces};
 use crate::integrators::{Integrator, IntegratorKind, System};
@@ -18,6 +20,8 @@ use crate::model::Model;
 use crate::parallel;
 use crate::real::{Real, Vec3, Vector3, to_f64, vec3_from};
 use crate::state::{State, VelocityLayout};
+
+mod post;
 
 /// Energy bookkeeping between steps.
 #[derive(Clone, Debug, Default)]
@@ -51,6 +55,8 @@ pub struct World<R: Real> {
     /// so that time does not accumulate rounding over long runs.
     time_origin: f64,
     steps_at_origin: u64,
+    /// Attachments, colliders, particle collisions, broken springs (world/post.rs).
+    post: post::PostStep<R>,
 }
 
 macro_rules! system {
@@ -100,6 +106,7 @@ impl<R: Real> World<R> {
             x_before: Vec::new(),
             time_origin: 0.0,
             steps_at_origin: 0,
+            post: post::PostStep::default(),
         };
         w.time_origin = w.state.t;
         w.restart_from_whole_step();
@@ -141,6 +148,14 @@ impl<R: Real> World<R> {
             .partition_point(|e| e.time <= event.time);
         let at = at.max(self.control.next_event);
         self.control.schedule.insert(at, event);
+        Ok(())
+    }
+
+    /// Schedules an explosion (physics.md §4): each particle gets its outward impulse at the
+    /// end of the step in which the front passes it (explosion.rs).
+    pub fn add_explosion(&mut self, explosion: Explosion) -> Result<()> {
+        explosion.validate()?;
+        self.control.explosions.push(ExplosionState::new(explosion));
         Ok(())
     }
 
@@ -205,6 +220,7 @@ impl<R: Real> World<R> {
             None
         };
 
+        self.post_begin_step();
         // 1. Integrate (with velocity damping c folded in).
         self.integrator
             .step(&mut system!(self), &mut self.state, dt, R::lit(c));
@@ -216,7 +232,9 @@ impl<R: Real> World<R> {
         self.apply_due_events();
         // 4. Stability.
         self.check_finite()?;
-        // 5. Energy removed and put in over this step (trapezoid rule on the powers).
+        // 5. Attachments, contacts, plasticity and breaking.
+        self.post_stages();
+        // 6. Energy removed and put in over this step (trapezoid rule on the powers).
         if let Some((d0, p0)) = rates_before {
             let (d1, p1) = self.current_rates();
             self.energy.dissipated += 0.5 * self.dt * (d0 + d1);
@@ -417,7 +435,9 @@ impl<R: Real> World<R> {
         !self.control.forces.is_empty()
             || !self.control.schedule.is_empty()
             || !self.control.queued.is_empty()
+            || !self.control.explosions.is_empty()
             || self.forces.iter().any(|f| f.is_external())
+            || self.post.adds_energy()
             || self.energy.injected != 0.0
     }
 
@@ -518,6 +538,10 @@ impl<R: Real> World<R> {
             }
             due.extend(e.particles.iter().map(|&p| (p, e.what)));
             self.control.next_event += 1;
+        }
+        // Explosions whose front passed particles in this step (explosion.rs).
+        for ex in &mut self.control.explosions {
+            ex.due(self.state.t, &self.state.x, &self.model.inv_mass, &mut due);
         }
         if !due.is_empty() {
             self.apply_discontinuities(&due);

@@ -33,7 +33,10 @@ fn errors<R: Real>(
 fn dt0(kind: IntegratorKind) -> f64 {
     match kind {
         IntegratorKind::Euler | IntegratorKind::SymplecticEuler => 0.01,
-        IntegratorKind::Leapfrog | IntegratorKind::VelocityVerlet | IntegratorKind::Verlet => 0.02,
+        IntegratorKind::Leapfrog
+        | IntegratorKind::VelocityVerlet
+        | IntegratorKind::Verlet
+        | IntegratorKind::Boris => 0.02,
         IntegratorKind::Rk4 => 0.1,
     }
 }
@@ -41,7 +44,10 @@ fn dt0(kind: IntegratorKind) -> f64 {
 fn expected_order(kind: IntegratorKind) -> f64 {
     match kind {
         IntegratorKind::Euler | IntegratorKind::SymplecticEuler => 1.0,
-        IntegratorKind::Leapfrog | IntegratorKind::VelocityVerlet | IntegratorKind::Verlet => 2.0,
+        IntegratorKind::Leapfrog
+        | IntegratorKind::VelocityVerlet
+        | IntegratorKind::Verlet
+        | IntegratorKind::Boris => 2.0,
         IntegratorKind::Rk4 => 4.0,
     }
 }
@@ -78,6 +84,12 @@ fn verlet_is_second_order() {
     // physics.md §2: started from p_old = p_0 − v_0·dt + a_0·dt²/2, and reporting
     // (p_now − p_old)/dt + a_now·dt/2, Verlet is second order in position and velocity.
     check(IntegratorKind::Verlet, (1.0, 1.0, 1.0), 2.0);
+}
+
+#[test]
+fn boris_is_second_order_without_a_magnetic_field() {
+    // With no magnetic force the Boris pusher is drift–kick–drift leapfrog.
+    check(IntegratorKind::Boris, (1.0, 1.0, 1.0), 2.0);
 }
 
 #[test]

@@ -101,9 +101,10 @@ fn energy_removed_by_velocity_damping_is_reported_as_dissipated() {
         // velocity) are accounted from the whole-step velocity after the step: O(dt).
         let tol = match kind {
             IntegratorKind::Euler => 1.2e-2,
-            IntegratorKind::SymplecticEuler | IntegratorKind::Leapfrog | IntegratorKind::Verlet => {
-                1e-3
-            }
+            IntegratorKind::SymplecticEuler
+            | IntegratorKind::Leapfrog
+            | IntegratorKind::Verlet
+            | IntegratorKind::Boris => 1e-3,
             IntegratorKind::VelocityVerlet => 1e-5,
             IntegratorKind::Rk4 => 1e-10,
         };

@@ -19,6 +19,9 @@ pub struct Topology {
     pub rest_lengths: Vec<f32>,
     pub triangles: Vec<[u32; 3]>,
     pub pinned: Vec<bool>,
+    pub colliders: Vec<sprung_render::ColliderView>,
+    /// Springs at the start of the run (tearing removes some).
+    pub springs: usize,
 }
 
 impl Topology {
@@ -28,6 +31,7 @@ impl Topology {
             rest_lengths: Some(&self.rest_lengths),
             triangles: &self.triangles,
             pinned: &self.pinned,
+            colliders: &self.colliders,
         }
     }
 }
@@ -55,7 +59,7 @@ impl Outcome {
             self.integrator.name(),
             self.precision_name(),
             self.dt,
-            self.topology.edges.len(),
+            self.topology.springs,
             &self.rec,
         )
     }
@@ -143,24 +147,7 @@ fn execute_in<R: Real>(scene: &Scene, r: &Resolved, quiet: bool) -> Result<Outco
     if world.dt() != r.dt {
         world.set_dt(r.dt).map_err(|e| e.to_string())?;
     }
-    let m = world.model();
-    let topology = Topology {
-        edges: m
-            .springs
-            .a
-            .iter()
-            .zip(&m.springs.b)
-            .map(|(&a, &b)| [a, b])
-            .collect(),
-        rest_lengths: m
-            .springs
-            .rest_length
-            .iter()
-            .map(|l| l.as_f64() as f32)
-            .collect(),
-        triangles: m.triangles.clone(),
-        pinned: (0..m.particle_count()).map(|i| m.is_pinned(i)).collect(),
-    };
+    let springs = world.model().springs.len();
     let plan = RunPlan {
         steps: r.steps,
         record_every: r.record_every,
@@ -168,6 +155,8 @@ fn execute_in<R: Real>(scene: &Scene, r: &Resolved, quiet: bool) -> Result<Outco
         label: format!("{} ({})", scene.name, r.integrator),
     };
     let rec = simulate(&mut world, &plan);
+    // Drawn as the run ends: torn springs gone, plastic rest lengths set (draw.rs).
+    let topology = crate::draw::topology(&world, springs);
     Ok(Outcome {
         scene: scene.name.clone(),
         integrator: r.integrator,

@@ -4,15 +4,33 @@
 //! engine turns `f` into accelerations with `inv_mass`, so pinned particles (inv_mass 0)
 //! are not moved whatever a force adds.
 
+mod air_drag;
+mod buoyancy;
 mod control;
 mod drag;
+mod electric;
 mod gravity;
+mod magnetic;
+mod nbody;
+mod octree;
+mod pairwise;
+mod pressure;
 mod springs;
+mod wind;
 
 pub use control::{ControlForce, ControlProfile, ParticleClosure, interpolate};
 pub use drag::Drag;
 pub use gravity::Gravity;
+pub use pressure::{Ambient, Pressure, enclosed_volume};
 pub use springs::SpringForces;
+
+pub use air_drag::AirDrag;
+pub use buoyancy::Buoyancy;
+pub use electric::{CoulombParams, Electric, ElectricParams};
+pub use magnetic::{MU0_OVER_4PI, Magnetic, MagneticDipole};
+pub use nbody::{NBodyGravity, NBodyParams};
+pub use pairwise::{DIRECT_POTENTIAL_MAX, NBodyMethod};
+pub use wind::{Gust, Wind, WindParams};
 
 use crate::model::Model;
 use crate::real::{Real, Vec3};
@@ -52,6 +70,13 @@ pub trait Force<R: Real>: Send + Sync {
     fn is_external(&self) -> bool {
         false
     }
+    /// Whether this force is the magnetic q·v×B of [`magnetic_field`](Self::magnetic_field):
+    /// the `boris` integrator then leaves it out of the accelerations and rotates instead.
+    fn is_magnetic(&self) -> bool {
+        false
+    }
+    /// Adds this force's magnetic field B, tesla, at each position into `b` (magnetic forces only).
+    fn magnetic_field(&self, _ctx: &ForceContext<R>, _b: &mut [Vec3<R>]) {}
     /// The force as `Any`, for code that needs to know what a force is (closed forms, bindings).
     fn as_any(&self) -> &dyn std::any::Any;
 }

@@ -6,6 +6,7 @@
 //! and converts to and from whole-step velocities, so that impulses, teleports, energy
 //! and output are the same whatever the integrator.
 
+mod boris;
 mod euler;
 mod leapfrog;
 mod rk4;
@@ -13,6 +14,7 @@ mod symplectic_euler;
 mod velocity_verlet;
 mod verlet;
 
+pub use boris::Boris;
 pub use euler::Euler;
 pub use leapfrog::Leapfrog;
 pub use rk4::Rk4;
@@ -42,17 +44,20 @@ pub enum IntegratorKind {
     Verlet,
     /// Classic Runge–Kutta: order 4, not symplectic.
     Rk4,
+    /// Boris pusher (drift–kick–drift): order 2; rotates velocities exactly in a magnetic field.
+    Boris,
 }
 
 impl IntegratorKind {
     /// Every integrator, in the order of physics.md §2.
-    pub const ALL: [IntegratorKind; 6] = [
+    pub const ALL: [IntegratorKind; 7] = [
         IntegratorKind::Euler,
         IntegratorKind::SymplecticEuler,
         IntegratorKind::Leapfrog,
         IntegratorKind::VelocityVerlet,
         IntegratorKind::Verlet,
         IntegratorKind::Rk4,
+        IntegratorKind::Boris,
     ];
 
     /// The name used in scene files and on the command line.
@@ -65,6 +70,7 @@ impl IntegratorKind {
             IntegratorKind::VelocityVerlet => "velocity_verlet",
             IntegratorKind::Verlet => "verlet",
             IntegratorKind::Rk4 => "rk4",
+            IntegratorKind::Boris => "boris",
         }
     }
 
@@ -91,7 +97,10 @@ impl IntegratorKind {
     pub fn order(self) -> u32 {
         match self {
             IntegratorKind::Euler | IntegratorKind::SymplecticEuler => 1,
-            IntegratorKind::Leapfrog | IntegratorKind::VelocityVerlet | IntegratorKind::Verlet => 2,
+            IntegratorKind::Leapfrog
+            | IntegratorKind::VelocityVerlet
+            | IntegratorKind::Verlet
+            | IntegratorKind::Boris => 2,
             IntegratorKind::Rk4 => 4,
         }
     }
@@ -118,6 +127,7 @@ impl IntegratorKind {
             IntegratorKind::VelocityVerlet => Box::new(VelocityVerlet::default()),
             IntegratorKind::Verlet => Box::new(Verlet::default()),
             IntegratorKind::Rk4 => Box::new(Rk4::default()),
+            IntegratorKind::Boris => Box::new(Boris::default()),
         }
     }
 }
@@ -143,6 +153,53 @@ pub struct System<'a, R: Real> {
 impl<R: Real> System<'_, R> {
     /// Writes a_i = w_i·Σ f_i(t, x, v) into `a` (zero for pinned particles).
     pub fn acceleration(&mut self, t: f64, x: &[Vec3<R>], v: &[Vec3<R>], a: &mut [Vec3<R>]) {
+        self.accelerations(t, x, v, a, true);
+    }
+
+    /// As [`acceleration`](Self::acceleration) but without the magnetic forces
+    /// (`Force::is_magnetic`), which the Boris integrator applies as a rotation.
+    pub fn acceleration_without_magnetic(
+        &mut self,
+        t: f64,
+        x: &[Vec3<R>],
+        v: &[Vec3<R>],
+        a: &mut [Vec3<R>],
+    ) {
+        self.accelerations(t, x, v, a, false);
+    }
+
+    /// Writes the magnetic field B (tesla) of the magnetic forces at `x` into `b`; returns
+    /// whether there is any magnetic force (`b` is all zero when there is none).
+    pub fn magnetic_field(
+        &mut self,
+        t: f64,
+        x: &[Vec3<R>],
+        v: &[Vec3<R>],
+        b: &mut [Vec3<R>],
+    ) -> bool {
+        b.fill(Vec3::<R>::ZERO);
+        let ctx = ForceContext {
+            model: self.model,
+            t,
+            x,
+            v,
+        };
+        let mut any = false;
+        for force in self.forces.iter().filter(|f| f.is_magnetic()) {
+            force.magnetic_field(&ctx, b);
+            any = true;
+        }
+        any
+    }
+
+    fn accelerations(
+        &mut self,
+        t: f64,
+        x: &[Vec3<R>],
+        v: &[Vec3<R>],
+        a: &mut [Vec3<R>],
+        magnetic: bool,
+    ) {
         *self.evaluations += 1;
         a.fill(Vec3::<R>::ZERO);
         let ctx = ForceContext {
@@ -151,7 +208,11 @@ impl<R: Real> System<'_, R> {
             x,
             v,
         };
-        for force in self.forces.iter_mut() {
+        for force in self
+            .forces
+            .iter_mut()
+            .filter(|f| magnetic || !f.is_magnetic())
+        {
             force.accumulate(&ctx, a);
         }
         for force in self.control.iter_mut() {

@@ -1,0 +1,130 @@
+"""``sprung.sweep``: run a scene for every combination of parameter values, on threads
+("local": stepping releases the GIL) or on a Ray cluster ("ray", ``pip install sprung[ray]``).
+Both give the same rows: each run is deterministic and independent."""
+
+from __future__ import annotations
+
+import itertools
+import math
+import os
+from concurrent.futures import ThreadPoolExecutor
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Union
+
+import numpy as np
+
+from ._scene import Scene
+from ._sprung import InstabilityError
+from ._trajectory import Trajectory
+
+Metric = Union[str, Callable[[Trajectory], Any]]
+
+#: Built-in metrics (names for ``metric=``): each a function of the Trajectory.
+METRICS: Dict[str, Callable[[Trajectory], float]] = {
+    "energy_drift": Trajectory.energy_drift,
+    "max_energy_error": Trajectory.max_energy_error,
+    "final_energy": lambda tr: float(tr.energy["total"][-1]),
+    "final_kinetic": lambda tr: float(tr.energy["kinetic"][-1]),
+    "max_speed": lambda tr: float(np.max(np.linalg.norm(tr.v, axis=-1))) if tr.v.size else 0.0,
+}
+
+
+def _metric_values(metrics: Sequence[Metric], traj: Optional[Trajectory]) -> Dict[str, Any]:
+    out: Dict[str, Any] = {}
+    for m in metrics:
+        name = m if isinstance(m, str) else getattr(m, "__name__", "metric")
+        if traj is None:
+            out[name] = math.nan
+            continue
+        value = METRICS[m](traj) if isinstance(m, str) else m(traj)
+        if isinstance(value, Mapping):
+            out.update(value)
+        else:
+            out[name] = value
+    return out
+
+
+def _run_task(task: Dict[str, Any]) -> Dict[str, Any]:
+    """One combination: build, run, measure. Module-level so that Ray can ship it."""
+    row: Dict[str, Any] = dict(task["params"])
+    scene = Scene(task["table"], task["origin"])
+    world = scene.build(task["dtype"])
+    try:
+        traj: Optional[Trajectory] = world.run(duration=task["duration"], steps=task["steps"],
+                                               record_every=task["record_every"])
+        status, error = "ok", None
+    except InstabilityError as e:
+        traj, status, error = None, "unstable", str(e)
+    row.update(_metric_values(task["metrics"], traj))
+    row["status"] = status
+    row["error"] = error
+    return row
+
+
+def _table(rows: List[Dict[str, Any]], as_frame: Optional[bool]) -> Any:
+    if as_frame is False:
+        return rows
+    try:
+        import pandas as pd
+    except ImportError:
+        if as_frame:
+            raise ImportError("sweep(as_frame=True) needs pandas: pip install pandas") from None
+        return rows
+    return pd.DataFrame(rows)
+
+
+def sweep(scene: Union[Scene, str, "os.PathLike[str]"], grid: Mapping[str, Sequence[Any]],
+          metric: Union[Metric, Sequence[Metric]] = "energy_drift", *, backend: str = "local",
+          steps: Optional[int] = None, duration: Optional[float] = None, record_every: Optional[int] = None,
+          dtype: Optional[str] = None, workers: Optional[int] = None, as_frame: Optional[bool] = None) -> Any:
+    """Runs ``scene`` (a Scene, a scene file path, or scene text) for every combination of
+    ``grid`` (``{"dt": [...], "stiffness": [...]}``, keys as in ``Scene.with_values``) and
+    returns one row per combination, in grid order: the parameters, each metric, ``status``
+    ("ok" or "unstable": its metrics are NaN) and ``error``.
+
+    ``metric``: a name in ``sprung.METRICS``, a function of the Trajectory returning a number
+    (or a dict of columns), or a list of those. ``steps``/``duration``/``record_every``
+    override the scene's. ``backend="ray"`` runs each combination as a Ray task (connecting
+    with ``ray.init()`` unless Ray is already initialised). The table is a pandas DataFrame
+    when pandas is installed (``as_frame=None``), else a list of dicts.
+    """
+    if isinstance(scene, Scene):
+        base = scene
+    elif isinstance(scene, str) and "\n" in scene:
+        base = Scene.from_text(scene)
+    else:
+        base = Scene.from_file(scene)
+    metrics: List[Metric] = list(metric) if isinstance(metric, (list, tuple)) else [metric]
+    for m in metrics:
+        if isinstance(m, str) and m not in METRICS:
+            raise ValueError(f"sweep: unknown metric '{m}'; expected one of: {', '.join(METRICS)} or a function")
+        if not isinstance(m, str) and not callable(m):
+            raise TypeError(f"sweep: a metric is a name or a function, got {type(m).__name__}")
+    if not isinstance(grid, Mapping) or not grid:
+        raise ValueError("sweep: grid must be a non-empty dict of parameter -> list of values")
+    for k, vals in grid.items():
+        if isinstance(vals, (str, bytes)) or not hasattr(vals, "__iter__"):
+            raise TypeError(f"sweep: grid['{k}'] must be a list of values")
+    if steps is not None and duration is not None:
+        raise ValueError("sweep: give either steps or duration, not both")
+    keys = list(grid)
+    tasks = []
+    for combo in itertools.product(*(list(grid[k]) for k in keys)):
+        params = dict(zip(keys, combo))
+        s = base.with_values(params)
+        tasks.append({"params": params, "table": s.table, "origin": s.origin, "dtype": dtype, "steps": steps,
+                      "duration": duration, "record_every": record_every, "metrics": metrics})
+    if backend == "local":
+        with ThreadPoolExecutor(max_workers=workers or os.cpu_count() or 1) as pool:
+            rows = list(pool.map(_run_task, tasks))
+    elif backend == "ray":
+        try:
+            import ray
+        except ImportError:
+            raise ImportError("sweep(backend='ray') needs Ray: pip install 'sprung[ray]'") from None
+        if not ray.is_initialized():
+            ray.init()
+        remote = ray.remote(_run_task)
+        rows = ray.get([remote.remote(t) for t in tasks])
+    else:
+        raise ValueError(f"sweep: unknown backend '{backend}'; expected 'local' or 'ray'")
+    return _table(rows, as_frame)

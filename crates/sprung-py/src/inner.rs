@@ -1,0 +1,159 @@
+//! One Python `World` over `World<f32>` or `World<f64>`, and stepping it with the GIL
+//! released, Ctrl-C and callback errors checked between steps.
+
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use pyo3::prelude::*;
+use sprung::World;
+
+use crate::callback::CallbackState;
+use crate::errors::{StepError, panic_message};
+
+/// A precision the engine runs in that NumPy has a dtype for.
+pub trait PyReal: sprung::Real + numpy::Element {
+    /// The NumPy dtype name: `float32` or `float64`.
+    const DTYPE: &'static str;
+}
+
+impl PyReal for f32 {
+    const DTYPE: &'static str = "float32";
+}
+
+impl PyReal for f64 {
+    const DTYPE: &'static str = "float64";
+}
+
+/// The precision of a Python `World`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Dtype {
+    /// `World<f32>`.
+    F32,
+    /// `World<f64>`.
+    F64,
+}
+
+impl Dtype {
+    /// The dtype names accepted.
+    pub const NAMES: [&'static str; 2] = ["float32", "float64"];
+
+    /// `float32`, `f32`, `float64`, `f64` (and NumPy's `float`/`double`).
+    pub fn parse(name: &str) -> PyResult<Self> {
+        match name {
+            "float32" | "f32" | "single" => Ok(Dtype::F32),
+            "float64" | "f64" | "double" | "float" => Ok(Dtype::F64),
+            _ => Err(pyo3::exceptions::PyValueError::new_err(format!(
+                "unknown dtype '{name}'; expected one of: float32, float64"
+            ))),
+        }
+    }
+
+    /// `float32` or `float64`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Dtype::F32 => "float32",
+            Dtype::F64 => "float64",
+        }
+    }
+}
+
+/// A built world in either precision.
+pub enum Inner {
+    /// Single precision.
+    F32(World<f32>),
+    /// Double precision.
+    F64(World<f64>),
+}
+
+/// Runs `$body` with `$w` bound to the `World<R>` inside an [`Inner`], for both precisions.
+#[macro_export]
+macro_rules! dispatch {
+    ($inner:expr, $w:ident => $body:expr) => {
+        match $inner {
+            $crate::inner::Inner::F32($w) => $body,
+            $crate::inner::Inner::F64($w) => $body,
+        }
+    };
+}
+
+impl Inner {
+    /// The precision.
+    pub fn dtype(&self) -> Dtype {
+        match self {
+            Inner::F32(_) => Dtype::F32,
+            Inner::F64(_) => Dtype::F64,
+        }
+    }
+}
+
+/// How often the stepping loop looks for Ctrl-C.
+const SIGNAL_INTERVAL: Duration = Duration::from_millis(20);
+
+/// Checks between steps: callback errors always, Ctrl-C (which needs the GIL for a moment)
+/// every 20 ms when `signals` is on.
+pub struct Checks<'a> {
+    callbacks: &'a [Arc<CallbackState>],
+    signals: bool,
+    last: Instant,
+}
+
+impl<'a> Checks<'a> {
+    /// Checks of the callbacks `callbacks`, and of Ctrl-C when `signals`.
+    pub fn new(callbacks: &'a [Arc<CallbackState>], signals: bool) -> Self {
+        Self {
+            callbacks,
+            signals,
+            last: Instant::now(),
+        }
+    }
+
+    /// `Err` when a callback raised or Ctrl-C was pressed.
+    pub fn check(&mut self) -> Result<(), StepError> {
+        for c in self.callbacks {
+            if let Some(e) = c.take_error() {
+                return Err(StepError::Python(e));
+            }
+        }
+        if self.signals && self.last.elapsed() >= SIGNAL_INTERVAL {
+            self.last = Instant::now();
+            signals()?;
+        }
+        Ok(())
+    }
+}
+
+/// Runs Python's signal handlers (KeyboardInterrupt on Ctrl-C), attaching for a moment.
+pub fn signals() -> Result<(), StepError> {
+    Python::attach(|py| py.check_signals()).map_err(StepError::Python)
+}
+
+/// One step, with a panic turned into an error.
+pub fn step_once<R: PyReal>(w: &mut World<R>) -> Result<(), StepError> {
+    match catch_unwind(AssertUnwindSafe(|| w.step())) {
+        Ok(r) => r.map_err(StepError::Core),
+        Err(p) => Err(StepError::Panic(panic_message(p.as_ref()))),
+    }
+}
+
+/// `n` steps, checking `checks` after each.
+pub fn step_n<R: PyReal>(w: &mut World<R>, n: u64, checks: &mut Checks) -> Result<(), StepError> {
+    for _ in 0..n {
+        step_once(w)?;
+        checks.check()?;
+    }
+    Ok(())
+}
+
+/// Positions (or any vectors) as a flat `[x0, y0, z0, x1, ...]` slice, without copying.
+pub fn flat<R: PyReal>(v: &[sprung::Vec3<R>]) -> &[R] {
+    bytemuck::cast_slice(v)
+}
+
+/// Vectors from a flat slice of length 3·N.
+pub fn vec3s<R: PyReal>(flat: &[R]) -> Vec<sprung::Vec3<R>> {
+    use sprung::Vector3;
+    flat.chunks_exact(3)
+        .map(|c| sprung::Vec3::<R>::new(c[0], c[1], c[2]))
+        .collect()
+}
