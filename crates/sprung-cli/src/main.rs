@@ -74,6 +74,9 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Time a benchmark cloth: ns per particle-step, spring evaluations per second, bandwidth
+    /// against the machine's stream triad, memory, and the scaling exponent over sizes.
+    Bench(commands::bench::BenchArgs),
     /// Validate a scene and print what it contains.
     Check {
         /// The scene file (TOML).
@@ -126,6 +129,7 @@ fn main() -> ExitCode {
             out,
         } => commands::render::run(&scene, &overrides, out, quiet),
         Command::Check { scene } => commands::check::run(&scene),
+        Command::Bench(args) => commands::bench::run(&args, quiet),
         Command::Compare {
             scene,
             integrators,

@@ -5,7 +5,7 @@
 //! positions where none is given (physics.md §6).
 
 use crate::error::{Error, Result, finite3, non_negative, positive};
-use crate::model::{Body, BodyKind, Incidence, Model, SpringFamily, SpringParams, Springs};
+use crate::model::{Body, BodyKind, Model, SpringFamily, SpringParams, Springs};
 use crate::real::{Real, vec3_from};
 use crate::state::State;
 
@@ -504,17 +504,15 @@ impl ModelBuilder {
         }
         (springs.limits, springs.rest_length0) =
             crate::plasticity::pack_limits(s_count, &self.spring_limits, &springs.rest_length);
-        let incidence = Incidence::build(n, &springs.a, &springs.b);
-        let model = Model {
+        let model = Model::from_parts(
             mass,
             inv_mass,
             radius,
             charge,
             springs,
-            incidence,
-            triangles: self.triangles,
-            bodies: self.bodies,
-        };
+            self.triangles,
+            self.bodies,
+        );
         Ok((model, State::new(x, v)))
     }
 }

@@ -6,6 +6,7 @@
 //! `inv_mass == 0` is pinned or kinematic: forces do not move it (physics.md §1 notation).
 
 use crate::real::Real;
+use crate::spring_plan::SpringPlan;
 
 /// The role a spring plays in a body; each family of a body has its own parameters.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -181,8 +182,10 @@ pub struct Model<R: Real> {
     pub charge: Vec<R>,
     /// Springs.
     pub springs: Springs<R>,
-    /// Springs of each particle, for the deterministic gather.
-    pub incidence: Incidence,
+    /// Springs of each particle, built when first asked for ([`Model::incidence`]).
+    incidence: std::sync::OnceLock<Incidence>,
+    /// The chunks the spring sum runs in ([`Model::spring_plan`]).
+    spring_plan: SpringPlan,
     /// Triangles of cloths (rendering, wind).
     pub triangles: Vec<[u32; 3]>,
     /// The bodies the builder made.
@@ -190,6 +193,54 @@ pub struct Model<R: Real> {
 }
 
 impl<R: Real> Model<R> {
+    /// A model of these particles and springs (and, for drawing and wind, triangles and
+    /// bodies). The arrays `mass`, `inv_mass`, `radius` and `charge` have one entry per
+    /// particle; spring ends must be particle indices (the builder checks all of this).
+    #[must_use]
+    pub fn from_parts(
+        mass: Vec<R>,
+        inv_mass: Vec<R>,
+        radius: Vec<R>,
+        charge: Vec<R>,
+        springs: Springs<R>,
+        triangles: Vec<[u32; 3]>,
+        bodies: Vec<Body>,
+    ) -> Self {
+        let spring_plan = SpringPlan::build(inv_mass.len(), &springs.a, &springs.b);
+        Self {
+            mass,
+            inv_mass,
+            radius,
+            charge,
+            springs,
+            incidence: std::sync::OnceLock::new(),
+            spring_plan,
+            triangles,
+            bodies,
+        }
+    }
+
+    /// The springs of each particle (built on first use).
+    pub fn incidence(&self) -> &Incidence {
+        self.incidence.get_or_init(|| {
+            Incidence::build(self.particle_count(), &self.springs.a, &self.springs.b)
+        })
+    }
+
+    /// The chunks and runs the spring sum follows (see [`crate::spring_plan`]).
+    #[must_use]
+    pub fn spring_plan(&self) -> &SpringPlan {
+        &self.spring_plan
+    }
+
+    /// Rebuilds what is derived from the spring end points (the incidence and the spring
+    /// plan): call after adding, removing or reconnecting springs.
+    pub fn rebuild_topology(&mut self) {
+        self.incidence = std::sync::OnceLock::new();
+        self.spring_plan =
+            SpringPlan::build(self.particle_count(), &self.springs.a, &self.springs.b);
+    }
+
     /// Number of particles.
     #[must_use]
     pub fn particle_count(&self) -> usize {

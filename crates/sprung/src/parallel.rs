@@ -151,3 +151,87 @@ where
             .find_first(|&i| bad(i))
     }
 }
+
+/// The smaller of two optional indices (what the chunk loops below reduce with).
+fn first_of(x: Option<usize>, y: Option<usize>) -> Option<usize> {
+    match (x, y) {
+        (Some(a), Some(b)) => Some(a.min(b)),
+        (a, b) => a.or(b),
+    }
+}
+
+/// Calls `f(c, &mut out[c·chunk..])` for each consecutive chunk of `chunk` elements (the last
+/// may be shorter), in parallel tasks when `out` has at least [`PARALLEL_THRESHOLD`] elements.
+/// The cut depends on `chunk` only, never on the thread count.
+pub fn chunks1<T, F>(out: &mut [T], chunk: usize, f: F)
+where
+    T: Send,
+    F: Fn(usize, &mut [T]) + Sync + Send,
+{
+    let chunk = chunk.max(1);
+    if out.len() < PARALLEL_THRESHOLD {
+        out.chunks_mut(chunk).enumerate().for_each(|(c, s)| f(c, s));
+    } else {
+        out.par_chunks_mut(chunk)
+            .enumerate()
+            .for_each(|(c, s)| f(c, s));
+    }
+}
+
+/// As [`chunks1`] over two arrays of the same length cut alike; returns the smallest index
+/// any call returned.
+pub fn chunks2<A, B, F>(a: &mut [A], b: &mut [B], chunk: usize, f: F) -> Option<usize>
+where
+    A: Send,
+    B: Send,
+    F: Fn(usize, &mut [A], &mut [B]) -> Option<usize> + Sync + Send,
+{
+    debug_assert_eq!(a.len(), b.len());
+    let chunk = chunk.max(1);
+    if a.len() < PARALLEL_THRESHOLD {
+        a.chunks_mut(chunk)
+            .zip(b.chunks_mut(chunk))
+            .enumerate()
+            .fold(None, |acc, (c, (ca, cb))| first_of(acc, f(c, ca, cb)))
+    } else {
+        a.par_chunks_mut(chunk)
+            .zip(b.par_chunks_mut(chunk))
+            .enumerate()
+            .map(|(c, (ca, cb))| f(c, ca, cb))
+            .reduce(|| None, first_of)
+    }
+}
+
+/// As [`chunks2`] over three arrays.
+pub fn chunks3<A, B, C, F>(
+    a: &mut [A],
+    b: &mut [B],
+    c: &mut [C],
+    chunk: usize,
+    f: F,
+) -> Option<usize>
+where
+    A: Send,
+    B: Send,
+    C: Send,
+    F: Fn(usize, &mut [A], &mut [B], &mut [C]) -> Option<usize> + Sync + Send,
+{
+    debug_assert!(a.len() == b.len() && b.len() == c.len());
+    let chunk = chunk.max(1);
+    if a.len() < PARALLEL_THRESHOLD {
+        a.chunks_mut(chunk)
+            .zip(b.chunks_mut(chunk))
+            .zip(c.chunks_mut(chunk))
+            .enumerate()
+            .fold(None, |acc, (i, ((ca, cb), cc))| {
+                first_of(acc, f(i, ca, cb, cc))
+            })
+    } else {
+        a.par_chunks_mut(chunk)
+            .zip(b.par_chunks_mut(chunk))
+            .zip(c.par_chunks_mut(chunk))
+            .enumerate()
+            .map(|(i, ((ca, cb), cc))| f(i, ca, cb, cc))
+            .reduce(|| None, first_of)
+    }
+}

@@ -26,7 +26,7 @@
 //! yield and never break.
 
 use crate::error::{Error, Result};
-use crate::model::{Incidence, Model, Springs};
+use crate::model::{Model, Springs};
 use crate::parallel;
 use crate::real::{Real, Vec3, Vector3};
 
@@ -274,7 +274,7 @@ pub(crate) fn remove_springs<R: Real>(model: &mut Model<R>, broken: &[usize]) {
         body.springs = shrink(&body.springs, &kept_before);
         body.triangles = shrink(&body.triangles, &tkept_before);
     }
-    model.incidence = Incidence::build(model.particle_count(), &model.springs.a, &model.springs.b);
+    model.rebuild_topology();
 }
 
 /// Packs the builder's sparse limits into per-spring arrays (empty when no spring has any).

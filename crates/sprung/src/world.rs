@@ -15,7 +15,7 @@ use crate::error::{Error, Result, finite3, positive};
 use crate::explosion::{Explosion, ExplosionState};
 use crate::fixed_step::{FixedStepLoop, FrameSteps};
 use crate::forces::{ControlForce, Force, ForceContext, SpringForces};
-use crate::integrators::{Integrator, IntegratorKind, System};
+use crate::integrators::{Finite, Integrator, IntegratorKind, System};
 use crate::model::Model;
 use crate::parallel;
 use crate::real::{Real, Vec3, Vector3, to_f64, vec3_from};
@@ -57,6 +57,8 @@ pub struct World<R: Real> {
     steps_at_origin: u64,
     /// Attachments, colliders, particle collisions, broken springs (world/post.rs).
     post: post::PostStep<R>,
+    /// Whether integrators may fuse the spring sum with their update.
+    fused: bool,
 }
 
 macro_rules! system {
@@ -66,6 +68,7 @@ macro_rules! system {
             forces: &mut $w.forces,
             control: &mut $w.control.forces,
             evaluations: &mut $w.evaluations,
+            fused: $w.fused,
         }
     };
 }
@@ -107,6 +110,7 @@ impl<R: Real> World<R> {
             time_origin: 0.0,
             steps_at_origin: 0,
             post: post::PostStep::default(),
+            fused: true,
         };
         w.time_origin = w.state.t;
         w.restart_from_whole_step();
@@ -203,6 +207,14 @@ impl<R: Real> World<R> {
         Ok(())
     }
 
+    /// Turns the fused step on (the default) or off. On, symplectic Euler and Euler sum the
+    /// springs and update each chunk of particles in one pass; off, they run the generic
+    /// path (forces into an array, then the update). Both give the same bits; off is for
+    /// checking that and for measuring what the fusion saves.
+    pub fn set_fused_step(&mut self, on: bool) {
+        self.fused = on;
+    }
+
     /// Turns energy bookkeeping (dissipated and injected energy) on or off; off saves a few
     /// passes per step in benchmarks.
     pub fn set_energy_tracking(&mut self, on: bool) {
@@ -222,16 +234,21 @@ impl<R: Real> World<R> {
 
         self.post_begin_step();
         // 1. Integrate (with velocity damping c folded in).
-        self.integrator
+        let finite = self
+            .integrator
             .step(&mut system!(self), &mut self.state, dt, R::lit(c));
         self.energy.rates = None;
         // 2. Advance time.
         self.steps += 1;
         self.state.t = self.steps_time();
         // 3. Discontinuities due now.
-        self.apply_due_events();
-        // 4. Stability.
-        self.check_finite()?;
+        let events = self.apply_due_events();
+        // 4. Stability (the fused step checks on its way; an event may have changed that).
+        match finite {
+            Finite::Checked(None) if !events => {}
+            Finite::Checked(Some(i)) if !events => return Err(self.unstable(i)),
+            _ => self.check_finite()?,
+        }
         // 5. Attachments, contacts, plasticity and breaking.
         self.post_stages();
         // 6. Energy removed and put in over this step (trapezoid rule on the powers).
@@ -529,7 +546,8 @@ impl<R: Real> World<R> {
         (d, p)
     }
 
-    fn apply_due_events(&mut self) {
+    /// Applies the impulses and teleports due now; returns whether there were any.
+    fn apply_due_events(&mut self) -> bool {
         let mut due = std::mem::take(&mut self.control.queued);
         let limit = self.state.t + 1e-9 * self.dt;
         while let Some(e) = self.control.schedule.get(self.control.next_event) {
@@ -543,11 +561,13 @@ impl<R: Real> World<R> {
         for ex in &mut self.control.explosions {
             ex.due(self.state.t, &self.state.x, &self.model.inv_mass, &mut due);
         }
-        if !due.is_empty() {
+        let any = !due.is_empty();
+        if any {
             self.apply_discontinuities(&due);
         }
         due.clear();
         self.control.queued = due;
+        any
     }
 
     fn apply_discontinuities(&mut self, list: &[(u32, Discontinuity)]) {
@@ -610,16 +630,21 @@ impl<R: Real> World<R> {
         let bad = parallel::find_first(x.len(), |i| !(x[i].is_finite() && v[i].is_finite()));
         match bad {
             None => Ok(()),
-            Some(i) => Err(Error::Unstable {
-                step: self.steps,
-                t: self.state.t,
-                particle: i,
-                quantity: if x[i].is_finite() {
-                    "velocity"
-                } else {
-                    "position"
-                },
-            }),
+            Some(i) => Err(self.unstable(i)),
+        }
+    }
+
+    /// The error for particle `i` having a non-finite position or velocity now.
+    fn unstable(&self, i: usize) -> Error {
+        Error::Unstable {
+            step: self.steps,
+            t: self.state.t,
+            particle: i,
+            quantity: if self.state.x[i].is_finite() {
+                "velocity"
+            } else {
+                "position"
+            },
         }
     }
 

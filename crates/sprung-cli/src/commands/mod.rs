@@ -1,5 +1,6 @@
 //! One file per command; `execute` runs a scene in either precision.
 
+pub mod bench;
 pub mod check;
 pub mod compare;
 pub mod demo;

@@ -67,7 +67,7 @@ fn r3<R: Real>(v: DVec3) -> Vec3<R> {
 
 /// Whether a spring joins `i` and `j`.
 fn linked<R: Real>(model: &Model<R>, i: usize, j: u32) -> bool {
-    let inc = &model.incidence;
+    let inc = model.incidence();
     let sp = &model.springs;
     inc.entries[inc.offsets[i] as usize..inc.offsets[i + 1] as usize]
         .iter()

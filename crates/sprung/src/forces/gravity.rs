@@ -37,6 +37,10 @@ impl<R: Real> Force<R> for Gravity {
         parallel::for_each(f, |i, fi| *fi += g * mass[i]);
     }
 
+    fn uniform_acceleration(&self) -> Option<[f64; 3]> {
+        Some(self.g)
+    }
+
     fn potential_energy(&self, ctx: &ForceContext<R>) -> Option<f64> {
         let m = &ctx.model;
         // Only particles that move count: a pinned particle's term is a constant.

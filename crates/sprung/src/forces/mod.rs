@@ -77,6 +77,16 @@ pub trait Force<R: Real>: Send + Sync {
     }
     /// Adds this force's magnetic field B, tesla, at each position into `b` (magnetic forces only).
     fn magnetic_field(&self, _ctx: &ForceContext<R>, _b: &mut [Vec3<R>]) {}
+    /// The acceleration this force gives every particle alike, m/s², if it is one (uniform
+    /// gravity): the engine then adds it after dividing the other forces by the mass, which
+    /// is exact and saves a pass. `accumulate` must still add m·a for callers that use it.
+    fn uniform_acceleration(&self) -> Option<[f64; 3]> {
+        None
+    }
+    /// The model's springs, for the fused spring-and-update pass of the integrators.
+    fn spring_forces(&mut self) -> Option<&mut SpringForces<R>> {
+        None
+    }
     /// The force as `Any`, for code that needs to know what a force is (closed forms, bindings).
     fn as_any(&self) -> &dyn std::any::Any;
 }

@@ -17,7 +17,7 @@
 //! v_n + (v_n − v_{n−1})/2, from the last step's change (none after a start, an impulse or
 //! a teleport), which keeps them second order.
 
-use super::{Integrator, IntegratorKind, System, axpy, scratch};
+use super::{Finite, Integrator, IntegratorKind, System, axpy, scratch};
 use crate::error::Result;
 use crate::parallel;
 use crate::real::{Real, Vec3, Vector3};
@@ -56,7 +56,7 @@ impl<R: Real> Integrator<R> for Boris<R> {
         self.fresh = false;
     }
 
-    fn step(&mut self, sys: &mut System<R>, state: &mut State<R>, dt: R, damping: R) {
+    fn step(&mut self, sys: &mut System<R>, state: &mut State<R>, dt: R, damping: R) -> Finite {
         let n = state.len();
         let h = dt * R::lit(0.5);
         scratch(&mut self.a, n);
@@ -86,6 +86,7 @@ impl<R: Real> Integrator<R> for Boris<R> {
         });
         axpy(&mut state.x, &state.v, h);
         self.fresh = true;
+        Finite::Unchecked
     }
 
     fn velocity(&mut self, _sys: &mut System<R>, state: &State<R>, _dt: R, out: &mut [Vec3<R>]) {

@@ -9,7 +9,7 @@
 //! velocity about the current whole-step velocity, so nothing is silently wrong; the run
 //! is then still second order, but exact reversibility holds only across steps of one dt.
 
-use super::{Integrator, IntegratorKind, System, axpy, scratch};
+use super::{Finite, Integrator, IntegratorKind, System, axpy, scratch};
 use crate::error::Result;
 use crate::parallel;
 use crate::real::{Real, Vec3};
@@ -50,7 +50,7 @@ impl<R: Real> Integrator<R> for Leapfrog<R> {
         state.layout = VelocityLayout::HalfStepBehind;
     }
 
-    fn step(&mut self, sys: &mut System<R>, state: &mut State<R>, dt: R, damping: R) {
+    fn step(&mut self, sys: &mut System<R>, state: &mut State<R>, dt: R, damping: R) -> Finite {
         self.ensure_acceleration(sys, state);
         let a = &self.a;
         parallel::for_each(&mut state.v, |i, vi| *vi = *vi * damping + a[i] * dt);
@@ -62,6 +62,7 @@ impl<R: Real> Integrator<R> for Leapfrog<R> {
         let (a, v, h) = (&self.a, &state.v, dt * R::lit(0.5));
         parallel::for_each(&mut self.v_pred, |i, p| *p = v[i] + a[i] * h);
         sys.acceleration(state.t + dt.as_f64(), &state.x, &self.v_pred, &mut self.a);
+        Finite::Unchecked
     }
 
     fn velocity(&mut self, sys: &mut System<R>, state: &State<R>, dt: R, out: &mut [Vec3<R>]) {

@@ -26,7 +26,7 @@ use crate::error::{Error, Result};
 use crate::forces::{ControlForce, Force, ForceContext};
 use crate::model::Model;
 use crate::parallel;
-use crate::real::{Real, Vec3, Vector3};
+use crate::real::{Real, Vec3, Vector3, vec3_from};
 use crate::state::State;
 
 /// The integrators by name.
@@ -148,6 +148,18 @@ pub struct System<'a, R: Real> {
     pub control: &'a mut [ControlForce<R>],
     /// Counts force evaluations.
     pub evaluations: &'a mut u64,
+    /// Whether integrators may use the fused spring-and-update pass ([`System::fused_step`]).
+    pub fused: bool,
+}
+
+/// What a step already knows about the finiteness of the new state.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Finite {
+    /// Nothing: the world checks every position and velocity.
+    Unchecked,
+    /// Checked during the step: the first particle whose position or velocity is not
+    /// finite, if any.
+    Checked(Option<usize>),
 }
 
 impl<R: Real> System<'_, R> {
@@ -208,14 +220,11 @@ impl<R: Real> System<'_, R> {
             x,
             v,
         };
-        for force in self
-            .forces
-            .iter_mut()
-            .filter(|f| magnetic || !f.is_magnetic())
-        {
-            force.accumulate(&ctx, a);
-        }
-        for force in self.control.iter_mut() {
+        // The order is fixed, and the same as the fused pass: every other force in the order
+        // added, the control forces, then the springs; then a = w·f + the uniform
+        // accelerations.
+        let g = self.other_forces(&ctx, a, magnetic);
+        for force in self.forces.iter_mut().filter(|f| is_springs(&***f)) {
             force.accumulate(&ctx, a);
         }
         // A pinned particle gets exactly zero, even when a force is infinite (inf·0 = NaN).
@@ -224,9 +233,92 @@ impl<R: Real> System<'_, R> {
             *ai = if w[i] == R::zero() {
                 Vec3::<R>::ZERO
             } else {
-                *ai * w[i]
+                *ai * w[i] + g
             }
         });
+    }
+
+    /// Adds every force but the springs and the uniform accelerations into `f`, then the
+    /// control forces; returns the sum of the uniform accelerations.
+    fn other_forces(
+        &mut self,
+        ctx: &ForceContext<R>,
+        f: &mut [Vec3<R>],
+        magnetic: bool,
+    ) -> Vec3<R> {
+        let mut g = [0.0f64; 3];
+        for force in self
+            .forces
+            .iter_mut()
+            .filter(|f| magnetic || !f.is_magnetic())
+        {
+            if is_springs(&**force) {
+                continue;
+            }
+            match force.uniform_acceleration() {
+                Some(u) => (0..3).for_each(|k| g[k] += u[k]),
+                None => force.accumulate(ctx, f),
+            }
+        }
+        for force in self.control.iter_mut() {
+            force.accumulate(ctx, f);
+        }
+        vec3_from::<R>(g)
+    }
+
+    /// One pass that sums the forces at (t, x, v) and updates each particle while its chunk
+    /// is in cache: `update(&mut x_i, &mut v_i, a_i)` gets the same a_i as
+    /// [`acceleration`](Self::acceleration) (bit for bit) and returns whether the new x_i
+    /// and v_i are finite. The forces other than springs and uniform accelerations, if any,
+    /// are summed into `scratch` first. Returns `None` (having done nothing) when the fused
+    /// pass is off or the model's springs are not a force of this system; otherwise the
+    /// first particle whose update was not finite.
+    pub fn fused_step<F>(
+        &mut self,
+        t: f64,
+        x: &mut [Vec3<R>],
+        v: &mut [Vec3<R>],
+        scratch_f: &mut Vec<Vec3<R>>,
+        update: F,
+    ) -> Option<Option<usize>>
+    where
+        F: Fn(&mut Vec3<R>, &mut Vec3<R>, Vec3<R>) -> bool + Sync + Send,
+    {
+        if !self.fused || self.forces.iter().filter(|f| is_springs(&***f)).count() != 1 {
+            return None;
+        }
+        *self.evaluations += 1;
+        let others = !self.control.is_empty()
+            || self
+                .forces
+                .iter()
+                .any(|f| !is_springs(&**f) && f.uniform_acceleration().is_none());
+        let g;
+        let base = if others {
+            scratch(scratch_f, x.len());
+            scratch_f.fill(Vec3::<R>::ZERO);
+            let ctx = ForceContext {
+                model: self.model,
+                t,
+                x: &*x,
+                v: &*v,
+            };
+            g = self.other_forces(&ctx, scratch_f, true);
+            Some(scratch_f.as_mut_slice())
+        } else {
+            let mut sum = [0.0f64; 3];
+            for u in self.forces.iter().filter_map(|f| f.uniform_acceleration()) {
+                (0..3).for_each(|k| sum[k] += u[k]);
+            }
+            g = vec3_from::<R>(sum);
+            None
+        };
+        let springs = self
+            .forces
+            .iter_mut()
+            .find_map(|f| f.spring_forces())
+            .expect("counted above");
+        Some(springs.fused_update(self.model, x, v, base, g, update))
     }
 }
 
@@ -241,8 +333,9 @@ pub trait Integrator<R: Real>: Send + Sync {
 
     /// Advances positions and stored velocities by `dt` from time `state.t` (the world then
     /// advances `state.t`). `damping` is the velocity factor c of this step (1 = none),
-    /// applied as physics.md §2 and §3 say.
-    fn step(&mut self, sys: &mut System<R>, state: &mut State<R>, dt: R, damping: R);
+    /// applied as physics.md §2 and §3 say. Says whether it checked the new state for
+    /// non-finite values on the way.
+    fn step(&mut self, sys: &mut System<R>, state: &mut State<R>, dt: R, damping: R) -> Finite;
 
     /// Writes the whole-step velocity at `state.t` into `out` (physics.md §2).
     fn velocity(&mut self, sys: &mut System<R>, state: &State<R>, dt: R, out: &mut [Vec3<R>]);
@@ -261,6 +354,11 @@ pub trait Integrator<R: Real>: Send + Sync {
         old: R,
         new: R,
     ) -> Result<()>;
+}
+
+/// Whether a force is the model's springs (summed last, and fused with the update).
+fn is_springs<R: Real>(f: &dyn Force<R>) -> bool {
+    f.as_any().is::<crate::forces::SpringForces<R>>()
 }
 
 /// `x[i] += v[i]·h` for every particle.

@@ -1,7 +1,7 @@
 //! Classic fourth-order Runge–Kutta on (p, v) (physics.md §2). Four force evaluations per
 //! step; order 4; not symplectic (its energy error drifts slowly downward on an oscillator).
 
-use super::{Integrator, IntegratorKind, System, scratch};
+use super::{Finite, Integrator, IntegratorKind, System, scratch};
 use crate::error::Result;
 use crate::parallel;
 use crate::real::{Real, Vec3};
@@ -27,7 +27,7 @@ impl<R: Real> Integrator<R> for Rk4<R> {
         state.x_prev.clear();
     }
 
-    fn step(&mut self, sys: &mut System<R>, state: &mut State<R>, dt: R, damping: R) {
+    fn step(&mut self, sys: &mut System<R>, state: &mut State<R>, dt: R, damping: R) -> Finite {
         let n = state.len();
         for b in [
             &mut self.xt,
@@ -86,6 +86,7 @@ impl<R: Real> Integrator<R> for Rk4<R> {
             *x += dx[i] * sixth;
             *v = (*v + (dv[i] + a[i]) * sixth) * damping;
         });
+        Finite::Unchecked
     }
 
     fn velocity(&mut self, _sys: &mut System<R>, state: &State<R>, _dt: R, out: &mut [Vec3<R>]) {

@@ -2,10 +2,10 @@
 //! Order 1, symplectic: on an oscillator the energy error oscillates (amplitude about
 //! ω·dt/2 of the energy) and stays bounded for ω·dt < 2; beyond that it blows up.
 
-use super::{Integrator, IntegratorKind, System, axpy, scratch};
+use super::{Finite, Integrator, IntegratorKind, System, axpy, scratch};
 use crate::error::Result;
 use crate::parallel;
-use crate::real::{Real, Vec3};
+use crate::real::{Real, Vec3, Vector3};
 use crate::state::{State, VelocityLayout};
 
 /// Symplectic Euler.
@@ -24,12 +24,22 @@ impl<R: Real> Integrator<R> for SymplecticEuler<R> {
         state.x_prev.clear();
     }
 
-    fn step(&mut self, sys: &mut System<R>, state: &mut State<R>, dt: R, damping: R) {
+    fn step(&mut self, sys: &mut System<R>, state: &mut State<R>, dt: R, damping: R) -> Finite {
+        let State { t, x, v, .. } = state;
+        let fused = sys.fused_step(*t, x, v, &mut self.a, |x, v, a| {
+            *v = *v * damping + a * dt;
+            *x += *v * dt;
+            x.is_finite() && v.is_finite()
+        });
+        if let Some(bad) = fused {
+            return Finite::Checked(bad);
+        }
         scratch(&mut self.a, state.len());
         sys.acceleration(state.t, &state.x, &state.v, &mut self.a);
         let a = &self.a;
         parallel::for_each(&mut state.v, |i, vi| *vi = *vi * damping + a[i] * dt);
         axpy(&mut state.x, &state.v, dt);
+        Finite::Unchecked
     }
 
     fn velocity(&mut self, _sys: &mut System<R>, state: &State<R>, _dt: R, out: &mut [Vec3<R>]) {

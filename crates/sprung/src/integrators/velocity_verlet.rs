@@ -2,7 +2,7 @@
 //! Order 2, symplectic; one force evaluation per step (a_new is kept for the next step).
 //! A velocity-dependent force sees the predicted velocity v + a·dt at the new positions.
 
-use super::{Integrator, IntegratorKind, System, scratch};
+use super::{Finite, Integrator, IntegratorKind, System, scratch};
 use crate::error::Result;
 use crate::parallel;
 use crate::real::{Real, Vec3};
@@ -28,7 +28,7 @@ impl<R: Real> Integrator<R> for VelocityVerlet<R> {
         self.fresh = false;
     }
 
-    fn step(&mut self, sys: &mut System<R>, state: &mut State<R>, dt: R, damping: R) {
+    fn step(&mut self, sys: &mut System<R>, state: &mut State<R>, dt: R, damping: R) -> Finite {
         let n = state.len();
         if !self.fresh {
             scratch(&mut self.a, n);
@@ -61,6 +61,7 @@ impl<R: Real> Integrator<R> for VelocityVerlet<R> {
         // With damping the stored a was computed for the undamped velocity; it is a
         // position-dependent quantity for conservative forces, so it stays usable.
         self.fresh = true;
+        Finite::Unchecked
     }
 
     fn velocity(&mut self, _sys: &mut System<R>, state: &State<R>, _dt: R, out: &mut [Vec3<R>]) {

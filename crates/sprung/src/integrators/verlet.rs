@@ -12,7 +12,7 @@
 //! change of dt rebuilds p_old from the whole-step velocity,
 //! p_old' = p_now − v·dt' + a·dt'²/2, so position and velocity are both kept.
 
-use super::{Integrator, IntegratorKind, System, scratch};
+use super::{Finite, Integrator, IntegratorKind, System, scratch};
 use crate::error::Result;
 use crate::parallel;
 use crate::real::{Real, Vec3};
@@ -61,7 +61,7 @@ impl<R: Real> Integrator<R> for Verlet<R> {
         state.layout = VelocityLayout::Implicit;
     }
 
-    fn step(&mut self, sys: &mut System<R>, state: &mut State<R>, dt: R, damping: R) {
+    fn step(&mut self, sys: &mut System<R>, state: &mut State<R>, dt: R, damping: R) -> Finite {
         self.ensure_acceleration(sys, state, dt);
         let (dt2, inv_dt, half_dt) = (dt * dt, R::one() / dt, dt * R::lit(0.5));
         let a = &self.a;
@@ -74,6 +74,7 @@ impl<R: Real> Integrator<R> for Verlet<R> {
             *v = (*x - now) * inv_dt + a[i] * half_dt;
         });
         sys.acceleration(state.t + dt.as_f64(), &state.x, &state.v, &mut self.a);
+        Finite::Unchecked
     }
 
     fn velocity(&mut self, sys: &mut System<R>, state: &State<R>, dt: R, out: &mut [Vec3<R>]) {
