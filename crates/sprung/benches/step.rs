@@ -1,9 +1,11 @@
-//! Criterion benches: a cloth step for every integrator, in f32 and f64, and the fixed-step
-//! loop overhead on a tiny scene. Run with `cargo bench -p sprung`.
+//! Criterion benches: the spring force evaluation alone, a cloth step for every integrator in
+//! f32 and f64, a full symplectic-Euler cloth step at 64², 256² and 1024² particles (fused
+//! and generic), and the fixed-step loop overhead on a tiny scene. The cloth is the one of
+//! bench/cloth.toml. Run with `cargo bench -p sprung --bench step`.
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use sprung::forces::Gravity;
-use sprung::{ClothDesc, IntegratorKind, ModelBuilder, Real, SpringParams, World};
+use sprung::forces::{Force, ForceContext, Gravity, SpringForces};
+use sprung::{ClothDesc, IntegratorKind, ModelBuilder, Real, SpringParams, Vec3, World};
 
 fn cloth<R: Real>(n: usize, kind: IntegratorKind) -> World<R> {
     let mut b = ModelBuilder::new();
@@ -30,6 +32,30 @@ fn cloth<R: Real>(n: usize, kind: IntegratorKind) -> World<R> {
     w
 }
 
+fn spring_forces(c: &mut Criterion) {
+    let mut g = c.benchmark_group("spring_forces_accumulate");
+    for n in [64usize, 256] {
+        let mut w = cloth::<f32>(n, IntegratorKind::SymplecticEuler);
+        w.step_n(20).expect("stable"); // stretched springs, moving ends
+        let v = w.velocities();
+        let mut f = vec![Vec3::<f32>::ZERO; w.model().particle_count()];
+        let mut springs = SpringForces::<f32>::new();
+        g.throughput(Throughput::Elements(w.model().springs.len() as u64));
+        g.bench_function(BenchmarkId::new("f32", n), |b| {
+            b.iter(|| {
+                let ctx = ForceContext {
+                    model: w.model(),
+                    t: 0.0,
+                    x: w.positions(),
+                    v: &v,
+                };
+                springs.accumulate(&ctx, &mut f);
+            })
+        });
+    }
+    g.finish();
+}
+
 fn integrators(c: &mut Criterion) {
     let mut g = c.benchmark_group("cloth_64x64_step");
     let n = 64;
@@ -48,12 +74,20 @@ fn integrators(c: &mut Criterion) {
 }
 
 fn sizes(c: &mut Criterion) {
-    let mut g = c.benchmark_group("cloth_step_symplectic_euler_f32");
+    let mut g = c.benchmark_group("cloth_step_symplectic_euler");
     g.sample_size(10);
-    for n in [64usize, 256] {
-        let mut w = cloth::<f32>(n, IntegratorKind::SymplecticEuler);
-        g.throughput(Throughput::Elements(w.model().springs.len() as u64));
-        g.bench_function(BenchmarkId::from_parameter(n), |b| {
+    for n in [64usize, 256, 1024] {
+        for fused in [true, false] {
+            let mut w = cloth::<f32>(n, IntegratorKind::SymplecticEuler);
+            w.set_fused_step(fused);
+            let label = if fused { "f32_fused" } else { "f32_generic" };
+            g.throughput(Throughput::Elements(w.model().particle_count() as u64));
+            g.bench_function(BenchmarkId::new(label, n), |b| {
+                b.iter(|| w.step().expect("stable"))
+            });
+        }
+        let mut w = cloth::<f64>(n, IntegratorKind::SymplecticEuler);
+        g.bench_function(BenchmarkId::new("f64_fused", n), |b| {
             b.iter(|| w.step().expect("stable"))
         });
     }
@@ -68,5 +102,5 @@ fn fixed_step_loop(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, integrators, sizes, fixed_step_loop);
+criterion_group!(benches, spring_forces, integrators, sizes, fixed_step_loop);
 criterion_main!(benches);

@@ -130,9 +130,14 @@ pub struct BodyHandle {
 #[derive(Clone, Debug, Default)]
 pub struct ModelBuilder {
     particles: Vec<Particle>,
-    spring_ends: Vec<[usize; 2]>,
-    spring_params: Vec<SpringParams>,
-    spring_rest: Vec<Option<f64>>,
+    /// Spring end points (an index that does not fit is an error on the spot).
+    spring_ends: Vec<[u32; 2]>,
+    /// Index of each spring's parameters in `params` (springs share few distinct ones).
+    spring_params: Vec<u32>,
+    /// The distinct spring parameters.
+    params: Vec<SpringParams>,
+    /// Rest length of each spring, metres, NaN for "the initial distance".
+    spring_rest: Vec<f64>,
     spring_family: Vec<SpringFamily>,
     triangles: Vec<[u32; 3]>,
     bodies: Vec<Body>,
@@ -206,11 +211,37 @@ impl ModelBuilder {
         rest_length: Option<f64>,
         family: SpringFamily,
     ) -> usize {
-        self.spring_ends.push([a, b]);
-        self.spring_params.push(params);
-        self.spring_rest.push(rest_length);
+        let s = self.spring_ends.len();
+        let end = |i: usize| u32::try_from(i).unwrap_or(u32::MAX);
+        if self.error.is_none() && (a >= u32::MAX as usize || b >= u32::MAX as usize) {
+            self.error = Some(Error::OutOfRange {
+                what: format!("spring {s} end"),
+                index: a.max(b),
+                count: self.particles.len(),
+            });
+        }
+        if let Some(r) = rest_length.filter(|r| r.is_nan()) {
+            if self.error.is_none() {
+                self.error = non_negative(format!("spring {s} rest_length"), r).err();
+            }
+        }
+        // Builders repeat a handful of parameter sets: look among the last few.
+        let same = |q: &SpringParams| {
+            q.stiffness.to_bits() == params.stiffness.to_bits()
+                && q.damping.to_bits() == params.damping.to_bits()
+        };
+        let k = match self.params.iter().rev().take(8).position(same) {
+            Some(back) => self.params.len() - 1 - back,
+            None => {
+                self.params.push(params);
+                self.params.len() - 1
+            }
+        };
+        self.spring_ends.push([end(a), end(b)]);
+        self.spring_params.push(k as u32);
+        self.spring_rest.push(rest_length.unwrap_or(f64::NAN));
         self.spring_family.push(family);
-        self.spring_ends.len() - 1
+        s
     }
 
     fn begin_body(&self) -> (usize, usize, usize) {
@@ -418,29 +449,20 @@ impl ModelBuilder {
                 format!("at most {} are supported, got {n}", u32::MAX / 2),
             ));
         }
-        let mut mass = Vec::with_capacity(n);
-        let mut inv_mass = Vec::with_capacity(n);
-        let mut radius = Vec::with_capacity(n);
-        let mut x = Vec::with_capacity(n);
-        let mut v = Vec::with_capacity(n);
+        // Checks first (particles, then charges, then springs), building an error message
+        // only for what fails.
         for (i, p) in self.particles.iter().enumerate() {
-            positive(format!("particle {i} mass"), p.mass)?;
-            non_negative(format!("particle {i} radius"), p.radius)?;
-            finite3(format!("particle {i} position"), p.x)?;
-            finite3(format!("particle {i} velocity"), p.v)?;
-            mass.push(R::lit(p.mass));
-            inv_mass.push(if p.pinned {
-                R::zero()
-            } else {
-                R::lit(1.0 / p.mass)
-            });
-            radius.push(R::lit(p.radius));
-            x.push(vec3_from::<R>(p.x));
-            v.push(if p.pinned {
-                vec3_from::<R>([0.0; 3])
-            } else {
-                vec3_from::<R>(p.v)
-            });
+            let ok = p.mass.is_finite()
+                && p.mass > 0.0
+                && p.radius.is_finite()
+                && p.radius >= 0.0
+                && p.x.iter().chain(&p.v).all(|c| c.is_finite());
+            if !ok {
+                positive(format!("particle {i} mass"), p.mass)?;
+                non_negative(format!("particle {i} radius"), p.radius)?;
+                finite3(format!("particle {i} position"), p.x)?;
+                finite3(format!("particle {i} velocity"), p.v)?;
+            }
         }
         let mut charge = vec![R::zero(); n];
         for &(i, q) in &self.charges {
@@ -459,26 +481,33 @@ impl ModelBuilder {
             }
             charge[i] = R::lit(q);
         }
+        for (k, p) in self.params.iter().enumerate() {
+            if !(p.stiffness.is_finite()
+                && p.stiffness >= 0.0
+                && p.damping.is_finite()
+                && p.damping >= 0.0)
+            {
+                let s = self
+                    .spring_params
+                    .iter()
+                    .position(|&q| q as usize == k)
+                    .unwrap_or(0);
+                non_negative(format!("spring {s} stiffness"), p.stiffness)?;
+                non_negative(format!("spring {s} damping"), p.damping)?;
+            }
+        }
+        // Springs, one column at a time, each builder column dropped once converted, so that
+        // a large cloth never holds two full copies of its springs.
         let s_count = self.spring_ends.len();
-        let mut springs = Springs::<R> {
-            a: Vec::with_capacity(s_count),
-            b: Vec::with_capacity(s_count),
-            rest_length: Vec::with_capacity(s_count),
-            stiffness: Vec::with_capacity(s_count),
-            damping: Vec::with_capacity(s_count),
-            family: self.spring_family.clone(),
-            limits: Vec::new(),
-            rest_length0: Vec::new(),
-        };
+        let mut rest_length = Vec::with_capacity(s_count);
         for (s, &[a, b]) in self.spring_ends.iter().enumerate() {
-            for end in [a, b] {
-                if end >= n {
-                    return Err(Error::OutOfRange {
-                        what: format!("spring {s} end"),
-                        index: end,
-                        count: n,
-                    });
-                }
+            let (a, b) = (a as usize, b as usize);
+            if a >= n || b >= n {
+                return Err(Error::OutOfRange {
+                    what: format!("spring {s} end"),
+                    index: if a >= n { a } else { b },
+                    count: n,
+                });
             }
             if a == b {
                 return Err(Error::invalid(
@@ -486,24 +515,65 @@ impl ModelBuilder {
                     format!("joins particle {a} to itself"),
                 ));
             }
-            let p = self.spring_params[s];
-            non_negative(format!("spring {s} stiffness"), p.stiffness)?;
-            non_negative(format!("spring {s} damping"), p.damping)?;
-            let pa = self.particles[a].x;
-            let pb = self.particles[b].x;
-            let dist =
-                ((pa[0] - pb[0]).powi(2) + (pa[1] - pb[1]).powi(2) + (pa[2] - pb[2]).powi(2))
-                    .sqrt();
-            let rest = self.spring_rest[s].unwrap_or(dist);
-            non_negative(format!("spring {s} rest_length"), rest)?;
-            springs.a.push(a as u32);
-            springs.b.push(b as u32);
-            springs.rest_length.push(R::lit(rest));
-            springs.stiffness.push(R::lit(p.stiffness));
-            springs.damping.push(R::lit(p.damping));
+            let given = self.spring_rest[s];
+            let rest = if given.is_nan() {
+                let (pa, pb) = (self.particles[a].x, self.particles[b].x);
+                ((pa[0] - pb[0]).powi(2) + (pa[1] - pb[1]).powi(2) + (pa[2] - pb[2]).powi(2)).sqrt()
+            } else {
+                given
+            };
+            if !(rest.is_finite() && rest >= 0.0) {
+                non_negative(format!("spring {s} rest_length"), rest)?;
+            }
+            rest_length.push(R::lit(rest));
         }
+        drop(self.spring_rest);
+        let a: Vec<u32> = self.spring_ends.iter().map(|e| e[0]).collect();
+        let b: Vec<u32> = self.spring_ends.iter().map(|e| e[1]).collect();
+        drop(self.spring_ends);
+        let stiffness = self
+            .spring_params
+            .iter()
+            .map(|&k| R::lit(self.params[k as usize].stiffness))
+            .collect();
+        let damping = self
+            .spring_params
+            .iter()
+            .map(|&k| R::lit(self.params[k as usize].damping))
+            .collect();
+        drop(self.spring_params);
+        let mut springs = Springs::<R> {
+            a,
+            b,
+            rest_length,
+            stiffness,
+            damping,
+            family: self.spring_family,
+            limits: Vec::new(),
+            rest_length0: Vec::new(),
+        };
         (springs.limits, springs.rest_length0) =
             crate::plasticity::pack_limits(s_count, &self.spring_limits, &springs.rest_length);
+        // Particles.
+        let p = &self.particles;
+        let mass = p.iter().map(|p| R::lit(p.mass)).collect();
+        let inv_mass = p
+            .iter()
+            .map(|p| {
+                if p.pinned {
+                    R::zero()
+                } else {
+                    R::lit(1.0 / p.mass)
+                }
+            })
+            .collect();
+        let radius = p.iter().map(|p| R::lit(p.radius)).collect();
+        let x = p.iter().map(|p| vec3_from::<R>(p.x)).collect();
+        let v = p
+            .iter()
+            .map(|p| vec3_from::<R>(if p.pinned { [0.0; 3] } else { p.v }))
+            .collect();
+        drop(self.particles);
         let model = Model::from_parts(
             mass,
             inv_mass,

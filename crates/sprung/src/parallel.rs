@@ -3,12 +3,28 @@
 //! Every output element is written by exactly one task, in an order fixed by its index, so
 //! a result never depends on the thread count. Reductions sum fixed-size chunks in parallel
 //! and then add the chunk sums in index order: the same bits for 1 or 64 threads.
-//! Below [`PARALLEL_THRESHOLD`] elements a loop runs on the calling thread.
+//! Below [`threshold`] elements a loop runs on the calling thread.
 
 use rayon::prelude::*;
 
 /// Below this many elements a loop runs serially: spawning tasks costs more than it saves.
+/// Measured with `sprung bench cloth` at 1 and 2 threads (docs/performance.md): a cloth step
+/// gains from a second thread from about 16k particles on; below, the tasks cost more than
+/// the second core gives.
 pub const PARALLEL_THRESHOLD: usize = 16_384;
+
+/// The threshold in use: [`PARALLEL_THRESHOLD`], or the environment variable
+/// `SPRUNG_PARALLEL_THRESHOLD` when set to a number (read once; for measuring the crossover).
+/// It changes only which loops run in parallel, never a result.
+pub fn threshold() -> usize {
+    static T: std::sync::OnceLock<usize> = std::sync::OnceLock::new();
+    *T.get_or_init(|| {
+        std::env::var("SPRUNG_PARALLEL_THRESHOLD")
+            .ok()
+            .and_then(|s| s.trim().parse().ok())
+            .unwrap_or(PARALLEL_THRESHOLD)
+    })
+}
 /// Elements per task in a parallel loop, and per partial sum in a reduction.
 pub const CHUNK: usize = 4_096;
 
@@ -18,7 +34,7 @@ where
     T: Send,
     F: Fn(usize, &mut T) + Sync + Send,
 {
-    if out.len() < PARALLEL_THRESHOLD {
+    if out.len() < threshold() {
         out.iter_mut().enumerate().for_each(|(i, o)| f(i, o));
     } else {
         out.par_chunks_mut(CHUNK)
@@ -63,7 +79,7 @@ where
     F: Fn(usize, &mut A, &mut B) + Sync + Send,
 {
     debug_assert_eq!(a.len(), b.len());
-    if a.len() < PARALLEL_THRESHOLD {
+    if a.len() < threshold() {
         a.iter_mut()
             .zip(b.iter_mut())
             .enumerate()
@@ -91,7 +107,7 @@ where
     F: Fn(usize, &mut A, &mut B, &mut C) + Sync + Send,
 {
     debug_assert!(a.len() == b.len() && b.len() == c.len());
-    if a.len() < PARALLEL_THRESHOLD {
+    if a.len() < threshold() {
         for (i, ((x, y), z)) in a.iter_mut().zip(b.iter_mut()).zip(c.iter_mut()).enumerate() {
             f(i, x, y, z);
         }
@@ -129,7 +145,7 @@ where
         s
     };
     let chunks = n.div_ceil(CHUNK);
-    if n < PARALLEL_THRESHOLD {
+    if n < threshold() {
         (0..chunks).map(chunk_sum).fold(0.0, |a, b| a + b)
     } else {
         let partial: Vec<f64> = (0..chunks).into_par_iter().map(chunk_sum).collect();
@@ -142,7 +158,7 @@ pub fn find_first<F>(n: usize, bad: F) -> Option<usize>
 where
     F: Fn(usize) -> bool + Sync + Send,
 {
-    if n < PARALLEL_THRESHOLD {
+    if n < threshold() {
         (0..n).find(|&i| bad(i))
     } else {
         (0..n)
@@ -169,7 +185,7 @@ where
     F: Fn(usize, &mut [T]) + Sync + Send,
 {
     let chunk = chunk.max(1);
-    if out.len() < PARALLEL_THRESHOLD {
+    if out.len() < threshold() {
         out.chunks_mut(chunk).enumerate().for_each(|(c, s)| f(c, s));
     } else {
         out.par_chunks_mut(chunk)
@@ -188,7 +204,7 @@ where
 {
     debug_assert_eq!(a.len(), b.len());
     let chunk = chunk.max(1);
-    if a.len() < PARALLEL_THRESHOLD {
+    if a.len() < threshold() {
         a.chunks_mut(chunk)
             .zip(b.chunks_mut(chunk))
             .enumerate()
@@ -218,7 +234,7 @@ where
 {
     debug_assert!(a.len() == b.len() && b.len() == c.len());
     let chunk = chunk.max(1);
-    if a.len() < PARALLEL_THRESHOLD {
+    if a.len() < threshold() {
         a.chunks_mut(chunk)
             .zip(b.chunks_mut(chunk))
             .zip(c.chunks_mut(chunk))

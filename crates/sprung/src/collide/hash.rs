@@ -6,7 +6,7 @@
 
 use rayon::prelude::*;
 
-use crate::parallel::{CHUNK, PARALLEL_THRESHOLD};
+use crate::parallel::{CHUNK, threshold};
 use crate::real::{Real, Vec3, Vector3};
 
 /// Contact distance of two particles: the sum of their radii, at least `thickness`.
@@ -158,7 +158,7 @@ impl SpatialHash {
         }
         self.build::<R>(x, cell);
         let n = x.len();
-        if n < PARALLEL_THRESHOLD {
+        if n < threshold() {
             for i in 0..n {
                 self.partners_of(x, radius, thickness, i, out);
             }

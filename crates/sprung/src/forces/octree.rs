@@ -132,7 +132,7 @@ impl<R: Real> Octree<R> {
             self.keys.push((key, j as u32));
         }
         // (key, index) pairs are unique: the sorted order does not depend on the sort.
-        if self.keys.len() >= parallel::PARALLEL_THRESHOLD {
+        if self.keys.len() >= parallel::threshold() {
             self.keys.par_sort_unstable();
         } else {
             self.keys.sort_unstable();

@@ -249,15 +249,27 @@ fn add_internal<R: Real>(
                 dy[q] = if ok { dy[q] * mag[q] } else { R::zero() };
                 dz[q] = if ok { dz[q] * mag[q] } else { R::zero() };
             }
+            // Springs of one `a` end come in a row (builders emit them by particle): their
+            // forces on it are summed in a register and added to f once, which keeps the
+            // adds to f from waiting on each other. The order is fixed by the plan alone.
+            let mut cur = blk[0][0];
+            let mut sum = Vec3::<R>::ZERO;
             for q in 0..LANES {
                 let [i, j] = blk[q];
                 let fs = Vec3::<R>::new(dx[q], dy[q], dz[q]);
-                // SAFETY: as for `at`.
-                unsafe {
-                    *f.get_unchecked_mut(i as usize) += fs;
-                    *f.get_unchecked_mut(j as usize) -= fs;
+                if i != cur {
+                    // SAFETY: as for `at`.
+                    unsafe { *f.get_unchecked_mut(cur as usize) += sum };
+                    cur = i;
+                    sum = fs;
+                } else {
+                    sum += fs;
                 }
+                // SAFETY: as for `at`.
+                unsafe { *f.get_unchecked_mut(j as usize) -= fs };
             }
+            // SAFETY: as for `at`.
+            unsafe { *f.get_unchecked_mut(cur as usize) += sum };
             t += LANES;
         }
         for t in t..n {
