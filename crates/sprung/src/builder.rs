@@ -220,10 +220,10 @@ impl ModelBuilder {
                 count: self.particles.len(),
             });
         }
-        if let Some(r) = rest_length.filter(|r| r.is_nan()) {
-            if self.error.is_none() {
-                self.error = non_negative(format!("spring {s} rest_length"), r).err();
-            }
+        if let Some(r) = rest_length.filter(|r| r.is_nan())
+            && self.error.is_none()
+        {
+            self.error = non_negative(format!("spring {s} rest_length"), r).err();
         }
         // Builders repeat a handful of parameter sets: look among the last few.
         let same = |q: &SpringParams| {
