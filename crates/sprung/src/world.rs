@@ -8,31 +8,22 @@
 //! 5. attachments, contacts, plasticity and breaking (world/post.rs);
 //! 6. account the energy removed by damping and put in by control.
 
-use crate::control::{Control, Discontinuity, ScheduledEvent};
+use crate::control::Control;
 use crate::damping::VelocityDamping;
-use crate::energy::EnergyReport;
-use crate::error::{Error, Result, finite3, positive};
-use crate::explosion::{Explosion, ExplosionState};
+use crate::error::{Error, Result, positive};
 use crate::fixed_step::{FixedStepLoop, FrameSteps};
-use crate::forces::{ControlForce, Force, ForceContext, SpringForces};
+use crate::forces::{ControlForce, Force, SpringForces};
 use crate::integrators::{Finite, Integrator, IntegratorKind, System};
 use crate::model::Model;
 use crate::parallel;
-use crate::real::{Real, Vec3, Vector3, to_f64, vec3_from};
-use crate::state::{State, VelocityLayout};
+use crate::real::{Real, Vec3, Vector3, to_f64};
+use crate::state::State;
 
+mod energy;
+mod events;
 mod post;
 
-/// Energy bookkeeping between steps.
-#[derive(Clone, Debug, Default)]
-struct EnergyAccount {
-    /// Joules removed so far.
-    dissipated: f64,
-    /// Joules put in so far.
-    injected: f64,
-    /// (dissipation, input) power at the current state, watts, if known.
-    rates: Option<(f64, f64)>,
-}
+use energy::EnergyAccount;
 
 /// A simulation: model + state + forces + control + integrator.
 pub struct World<R: Real> {
@@ -132,71 +123,6 @@ impl<R: Real> World<R> {
         self.control.forces.push(force);
         self.state.v = v;
         self.restart_from_whole_step();
-        Ok(())
-    }
-
-    /// Schedules an impulse or teleport on particles at a time.
-    pub fn schedule(&mut self, event: ScheduledEvent) -> Result<()> {
-        self.check_particles("event", &event.particles)?;
-        if !event.time.is_finite() {
-            return Err(Error::invalid(
-                "event time",
-                format!("must be finite, got {}", event.time),
-            ));
-        }
-        let (Discontinuity::Impulse(d) | Discontinuity::Teleport(d)) = event.what;
-        finite3("event vector", d)?;
-        let at = self
-            .control
-            .schedule
-            .partition_point(|e| e.time <= event.time);
-        let at = at.max(self.control.next_event);
-        self.control.schedule.insert(at, event);
-        Ok(())
-    }
-
-    /// Schedules an explosion (physics.md §4): each particle gets its outward impulse at the
-    /// end of the step in which the front passes it (explosion.rs).
-    pub fn add_explosion(&mut self, explosion: Explosion) -> Result<()> {
-        explosion.validate()?;
-        self.control.explosions.push(ExplosionState::new(explosion));
-        Ok(())
-    }
-
-    /// Queues an impulse J (N·s) on particle `i` for the end of the next step.
-    pub fn queue_impulse(&mut self, i: usize, j: [f64; 3]) -> Result<()> {
-        self.check_index(i)?;
-        finite3("impulse", j)?;
-        self.control
-            .queued
-            .push((i as u32, Discontinuity::Impulse(j)));
-        Ok(())
-    }
-
-    /// Queues a teleport by `d` (m) of particle `i` for the end of the next step.
-    pub fn queue_teleport(&mut self, i: usize, d: [f64; 3]) -> Result<()> {
-        self.check_index(i)?;
-        finite3("teleport", d)?;
-        self.control
-            .queued
-            .push((i as u32, Discontinuity::Teleport(d)));
-        Ok(())
-    }
-
-    /// Applies an impulse J (N·s) to particle `i` now: v += J/m (physics.md §5). A pinned
-    /// particle does not move.
-    pub fn apply_impulse(&mut self, i: usize, j: [f64; 3]) -> Result<()> {
-        self.check_index(i)?;
-        finite3("impulse", j)?;
-        self.apply_discontinuities(&[(i as u32, Discontinuity::Impulse(j))]);
-        Ok(())
-    }
-
-    /// Moves particle `i` by `d` (m) now, keeping its velocity (physics.md §5).
-    pub fn teleport(&mut self, i: usize, d: [f64; 3]) -> Result<()> {
-        self.check_index(i)?;
-        finite3("teleport", d)?;
-        self.apply_discontinuities(&[(i as u32, Discontinuity::Teleport(d))]);
         Ok(())
     }
 
@@ -446,47 +372,6 @@ impl<R: Real> World<R> {
     pub fn control(&self) -> &Control<R> {
         &self.control
     }
-    /// Whether anything adds energy: control forces, external forces or discontinuities.
-    #[must_use]
-    pub fn adds_energy(&self) -> bool {
-        !self.control.forces.is_empty()
-            || !self.control.schedule.is_empty()
-            || !self.control.queued.is_empty()
-            || !self.control.explosions.is_empty()
-            || self.forces.iter().any(|f| f.is_external())
-            || self.post.adds_energy()
-            || self.energy.injected != 0.0
-    }
-
-    /// The energy now: kinetic, potentials by name, total, dissipated and injected so far.
-    pub fn energy(&mut self) -> EnergyReport {
-        let kinetic = self.kinetic_energy_of_whole_step();
-        let ctx = ForceContext {
-            model: &self.model,
-            t: self.state.t,
-            x: &self.state.x,
-            v: &self.v_whole,
-        };
-        let mut potential: Vec<(String, f64)> = Vec::new();
-        for f in &self.forces {
-            if let Some(u) = f.potential_energy(&ctx) {
-                match potential.iter_mut().find(|(n, _)| n == f.name()) {
-                    Some((_, e)) => *e += u,
-                    None => potential.push((f.name().to_string(), u)),
-                }
-            }
-        }
-        let total = kinetic + potential.iter().map(|(_, e)| e).sum::<f64>();
-        EnergyReport {
-            t: self.state.t,
-            kinetic,
-            potential,
-            total,
-            dissipated: self.energy.dissipated,
-            injected: self.energy.injected,
-        }
-    }
-
     // ---- internals ----
 
     fn steps_time(&self) -> f64 {
@@ -498,131 +383,6 @@ impl<R: Real> World<R> {
         self.integrator
             .start(&mut system!(self), &mut self.state, dt);
         self.energy.rates = None;
-    }
-
-    /// Fills `v_whole` and returns ½·Σ m|v|² over moving particles.
-    fn kinetic_energy_of_whole_step(&mut self) -> f64 {
-        let mut buf = std::mem::take(&mut self.v_whole);
-        buf.resize(self.state.len(), Vec3::<R>::ZERO);
-        self.velocities_into(&mut buf);
-        self.v_whole = buf;
-        self.kinetic_energy_of(&self.v_whole)
-    }
-
-    /// ½·Σ m|v|² over moving particles.
-    fn kinetic_energy_of(&self, v: &[Vec3<R>]) -> f64 {
-        let m = &self.model;
-        parallel::sum(v.len(), |i| {
-            if m.inv_mass[i] == R::zero() {
-                0.0
-            } else {
-                0.5 * m.mass[i].as_f64() * v[i].length_squared().as_f64()
-            }
-        })
-    }
-
-    /// (dissipation, input) power at the current state, watts.
-    fn current_rates(&mut self) -> (f64, f64) {
-        if let Some(r) = self.energy.rates {
-            return r;
-        }
-        self.kinetic_energy_of_whole_step();
-        let ctx = ForceContext {
-            model: &self.model,
-            t: self.state.t,
-            x: &self.state.x,
-            v: &self.v_whole,
-        };
-        let mut d = 0.0;
-        let mut p = 0.0;
-        for f in &self.forces {
-            d += f.dissipation(&ctx);
-            p += f.input_power(&ctx);
-        }
-        for f in &self.control.forces {
-            p += f.input_power(&ctx);
-        }
-        self.energy.rates = Some((d, p));
-        (d, p)
-    }
-
-    /// Applies the impulses and teleports due now; returns whether there were any.
-    fn apply_due_events(&mut self) -> bool {
-        let mut due = std::mem::take(&mut self.control.queued);
-        let limit = self.state.t + 1e-9 * self.dt;
-        while let Some(e) = self.control.schedule.get(self.control.next_event) {
-            if e.time > limit {
-                break;
-            }
-            due.extend(e.particles.iter().map(|&p| (p, e.what)));
-            self.control.next_event += 1;
-        }
-        // Explosions whose front passed particles in this step (explosion.rs).
-        for ex in &mut self.control.explosions {
-            ex.due(self.state.t, &self.state.x, &self.model.inv_mass, &mut due);
-        }
-        let any = !due.is_empty();
-        if any {
-            self.apply_discontinuities(&due);
-        }
-        due.clear();
-        self.control.queued = due;
-        any
-    }
-
-    fn apply_discontinuities(&mut self, list: &[(u32, Discontinuity)]) {
-        let before = if self.track_energy {
-            Some(self.energy().total)
-        } else {
-            None
-        };
-        let dt = R::lit(self.dt);
-        let teleports = list
-            .iter()
-            .any(|(_, w)| matches!(w, Discontinuity::Teleport(_)));
-        if teleports && self.state.layout != VelocityLayout::WholeStep {
-            // Leapfrog and verlet store a velocity half a step off, whose link to the
-            // whole-step velocity is the acceleration a(x)·dt/2. A teleport changes x and so
-            // a(x): moving only x (and verlet's p_old) would change the whole-step velocity
-            // by (a_new − a_old)·dt/2. Instead take whole-step velocities, move, and rebuild
-            // the stored state from them at the new positions (physics.md §5).
-            let mut v = self.velocities();
-            for &(i, what) in list {
-                let i = i as usize;
-                match what {
-                    Discontinuity::Impulse(j) => v[i] += vec3_from::<R>(j) * self.model.inv_mass[i],
-                    Discontinuity::Teleport(d) => self.state.x[i] += vec3_from::<R>(d),
-                }
-            }
-            self.state.v = v;
-            self.restart_from_whole_step();
-            if let Some(e0) = before {
-                let e1 = self.energy().total;
-                self.energy.injected += e1 - e0;
-            }
-            return;
-        }
-        for &(i, what) in list {
-            let i = i as usize;
-            if self.model.inv_mass[i] == R::zero() && matches!(what, Discontinuity::Impulse(_)) {
-                continue; // an impulse does not move a pinned particle
-            }
-            match what {
-                Discontinuity::Impulse(j) => {
-                    let dv = vec3_from::<R>(j) * self.model.inv_mass[i];
-                    self.integrator.add_velocity(&mut self.state, i, dv, dt);
-                }
-                Discontinuity::Teleport(d) => {
-                    self.integrator
-                        .teleport(&mut self.state, i, vec3_from::<R>(d))
-                }
-            }
-        }
-        self.energy.rates = None;
-        if let Some(e0) = before {
-            let e1 = self.energy().total;
-            self.energy.injected += e1 - e0;
-        }
     }
 
     fn check_finite(&self) -> Result<()> {

@@ -1,0 +1,108 @@
+//! Energy bookkeeping (physics.md §7): the report, the kinetic energy of whole-step velocities,
+//! and the dissipation and input powers that the step integrates.
+
+use super::World;
+use crate::energy::EnergyReport;
+use crate::forces::{Force, ForceContext};
+use crate::parallel;
+use crate::real::{Real, Vec3, Vector3};
+
+/// Energy bookkeeping between steps.
+#[derive(Clone, Debug, Default)]
+pub(super) struct EnergyAccount {
+    /// Joules removed so far.
+    pub(super) dissipated: f64,
+    /// Joules put in so far.
+    pub(super) injected: f64,
+    /// (dissipation, input) power at the current state, watts, if known.
+    pub(super) rates: Option<(f64, f64)>,
+}
+
+impl<R: Real> World<R> {
+    /// Whether anything adds energy: control forces, external forces or discontinuities.
+    #[must_use]
+    pub fn adds_energy(&self) -> bool {
+        !self.control.forces.is_empty()
+            || !self.control.schedule.is_empty()
+            || !self.control.queued.is_empty()
+            || !self.control.explosions.is_empty()
+            || self.forces.iter().any(|f| f.is_external())
+            || self.post.adds_energy()
+            || self.energy.injected != 0.0
+    }
+
+    /// The energy now: kinetic, potentials by name, total, dissipated and injected so far.
+    pub fn energy(&mut self) -> EnergyReport {
+        let kinetic = self.kinetic_energy_of_whole_step();
+        let ctx = ForceContext {
+            model: &self.model,
+            t: self.state.t,
+            x: &self.state.x,
+            v: &self.v_whole,
+        };
+        let mut potential: Vec<(String, f64)> = Vec::new();
+        for f in &self.forces {
+            if let Some(u) = f.potential_energy(&ctx) {
+                match potential.iter_mut().find(|(n, _)| n == f.name()) {
+                    Some((_, e)) => *e += u,
+                    None => potential.push((f.name().to_string(), u)),
+                }
+            }
+        }
+        let total = kinetic + potential.iter().map(|(_, e)| e).sum::<f64>();
+        EnergyReport {
+            t: self.state.t,
+            kinetic,
+            potential,
+            total,
+            dissipated: self.energy.dissipated,
+            injected: self.energy.injected,
+        }
+    }
+
+    /// Fills `v_whole` and returns ½·Σ m|v|² over moving particles.
+    pub(super) fn kinetic_energy_of_whole_step(&mut self) -> f64 {
+        let mut buf = std::mem::take(&mut self.v_whole);
+        buf.resize(self.state.len(), Vec3::<R>::ZERO);
+        self.velocities_into(&mut buf);
+        self.v_whole = buf;
+        self.kinetic_energy_of(&self.v_whole)
+    }
+
+    /// ½·Σ m|v|² over moving particles.
+    pub(super) fn kinetic_energy_of(&self, v: &[Vec3<R>]) -> f64 {
+        let m = &self.model;
+        parallel::sum(v.len(), |i| {
+            if m.inv_mass[i] == R::zero() {
+                0.0
+            } else {
+                0.5 * m.mass[i].as_f64() * v[i].length_squared().as_f64()
+            }
+        })
+    }
+
+    /// (dissipation, input) power at the current state, watts.
+    pub(super) fn current_rates(&mut self) -> (f64, f64) {
+        if let Some(r) = self.energy.rates {
+            return r;
+        }
+        self.kinetic_energy_of_whole_step();
+        let ctx = ForceContext {
+            model: &self.model,
+            t: self.state.t,
+            x: &self.state.x,
+            v: &self.v_whole,
+        };
+        let mut d = 0.0;
+        let mut p = 0.0;
+        for f in &self.forces {
+            d += f.dissipation(&ctx);
+            p += f.input_power(&ctx);
+        }
+        for f in &self.control.forces {
+            p += f.input_power(&ctx);
+        }
+        self.energy.rates = Some((d, p));
+        (d, p)
+    }
+}
