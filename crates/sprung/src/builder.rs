@@ -371,43 +371,35 @@ impl ModelBuilder {
         for &(i, j) in &d.pins {
             self.particles[id(i, j)].pinned = true;
         }
-        // Springs in particle order: each row's horizontal, vertical, shear and bending springs
-        // start at that row, which keeps the gather's memory access local.
+        // Springs row by row, and within a row one family (one offset between the ends) at a
+        // time: particles i..i+8 of a row joined to i+o..i+o+8 are eight springs whose ends
+        // are both consecutive, which the spring sum loads and stores as whole vectors. Each
+        // row's springs start at that row, which keeps the memory access local.
         for j in 0..h {
-            for i in 0..w {
-                if i + 1 < w {
-                    self.add_spring_of(
-                        id(i, j),
-                        id(i + 1, j),
-                        d.structural,
-                        None,
-                        SpringFamily::Structural,
-                    );
+            for i in 0..w.saturating_sub(1) {
+                let s = d.structural;
+                self.add_spring_of(id(i, j), id(i + 1, j), s, None, SpringFamily::Structural);
+            }
+            if j + 1 < h {
+                for i in 0..w {
+                    let s = d.structural;
+                    self.add_spring_of(id(i, j), id(i, j + 1), s, None, SpringFamily::Structural);
                 }
-                if j + 1 < h {
-                    self.add_spring_of(
-                        id(i, j),
-                        id(i, j + 1),
-                        d.structural,
-                        None,
-                        SpringFamily::Structural,
-                    );
-                }
-                if let (Some(s), true) = (d.shear, i + 1 < w && j + 1 < h) {
+            }
+            if let (Some(s), true) = (d.shear, j + 1 < h) {
+                for i in 0..w - 1 {
                     self.add_spring_of(id(i, j), id(i + 1, j + 1), s, None, SpringFamily::Shear);
+                }
+                for i in 0..w - 1 {
                     self.add_spring_of(id(i + 1, j), id(i, j + 1), s, None, SpringFamily::Shear);
                 }
-                if let Some(bend) = d.bending {
-                    if i + 2 < w {
-                        self.add_spring_of(
-                            id(i, j),
-                            id(i + 2, j),
-                            bend,
-                            None,
-                            SpringFamily::Bending,
-                        );
-                    }
-                    if j + 2 < h {
+            }
+            if let Some(bend) = d.bending {
+                for i in 0..w.saturating_sub(2) {
+                    self.add_spring_of(id(i, j), id(i + 2, j), bend, None, SpringFamily::Bending);
+                }
+                if j + 2 < h {
+                    for i in 0..w {
                         self.add_spring_of(
                             id(i, j),
                             id(i, j + 2),

@@ -11,26 +11,56 @@
 //! springs in index order) on one thread: the bits never depend on the thread count, and no
 //! atomics or per-spring scratch for internal springs are needed.
 //!
-//! Builders emit springs in particle order, so a chunk's internal springs are a few long
-//! runs of consecutive indices: the plan stores runs, not one index per spring. For a grid
-//! cloth, only the springs across a chunk boundary (a few rows' worth) are crossing.
+//! Within a chunk, the internal springs are summed as *items*, in spring order. A
+//! [`PlanItem::Segment`] is a run of consecutive springs joining particles `a + q` to
+//! `b + q` (a grid's springs of one offset along a row, as the cloth and lattice builders
+//! emit them): its ends are read and written as contiguous vectors, and it stores no index per
+//! spring. Every other internal spring is in a [`PlanItem::Gather`]: consecutive springs whose
+//! ends the plan keeps as indices within the chunk (u16), gathered one by one.
 
 /// Particles per chunk.
 pub const PLAN_CHUNK: usize = 8192;
+
+/// The shortest run of springs with consecutive ends that the plan makes a segment.
+pub const MIN_SEGMENT: usize = 8;
+
+/// A piece of a chunk's internal springs, summed as a unit.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PlanItem {
+    /// Springs `first..first + len`; spring `first + q` joins the chunk's particles `a + q`
+    /// and `b + q`.
+    Segment {
+        /// First spring (model index).
+        first: u32,
+        /// Number of springs.
+        len: u32,
+        /// Its `a` end within the chunk.
+        a: u16,
+        /// Its `b` end within the chunk.
+        b: u16,
+    },
+    /// Springs `first..first + len`, whose ends are the next `len` of
+    /// [`SpringPlan::local_ends`].
+    Gather {
+        /// First spring (model index).
+        first: u32,
+        /// Number of springs.
+        len: u32,
+    },
+}
 
 /// Chunks and their springs, built from the spring end points.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct SpringPlan {
     particles: usize,
     springs: usize,
-    /// Runs of chunk `c`: `runs[run_start[c]..run_start[c + 1]]`.
-    run_start: Vec<u32>,
-    /// `[first, end)` spring indices, every spring internal to the chunk.
-    runs: Vec<[u32; 2]>,
-    /// The ends of every internal spring, run after run, as particle indices within the
+    /// Items of chunk `c`: `items[item_start[c]..item_start[c + 1]]`.
+    item_start: Vec<u32>,
+    items: Vec<PlanItem>,
+    /// The ends of every gathered spring, item after item, as particle indices within the
     /// chunk (each below the chunk's length): the spring sum reads these, not the model's.
     local: Vec<[u16; 2]>,
-    /// Internal springs of chunk `c`: `local[local_start[c]..local_start[c + 1]]`.
+    /// Gathered springs of chunk `c`: `local[local_start[c]..local_start[c + 1]]`.
     local_start: Vec<u32>,
     /// Crossing springs, ascending.
     crossing: Vec<u32>,
@@ -41,27 +71,66 @@ pub struct SpringPlan {
     cross: Vec<[u32; 2]>,
 }
 
+/// Chunk items under construction.
+#[derive(Default)]
+struct ChunkItems {
+    items: Vec<PlanItem>,
+    local: Vec<[u16; 2]>,
+    /// The open segment candidate: springs `first..first + len` joining `a + q`, `b + q`.
+    open: Option<(u32, u32, u16, u16)>,
+}
+
+impl ChunkItems {
+    fn push(&mut self, s: u32, i: u16, j: u16) {
+        if let Some((first, len, a, b)) = &mut self.open {
+            let q = *len;
+            if *first + q == s
+                && u32::from(*a) + q == u32::from(i)
+                && u32::from(*b) + q == u32::from(j)
+            {
+                *len += 1;
+                return;
+            }
+        }
+        self.close();
+        self.open = Some((s, 1, i, j));
+    }
+
+    /// Ends the open candidate: a segment if long enough, else gathered springs.
+    fn close(&mut self) {
+        let Some((first, len, a, b)) = self.open.take() else {
+            return;
+        };
+        if len as usize >= MIN_SEGMENT {
+            self.items.push(PlanItem::Segment { first, len, a, b });
+            return;
+        }
+        for q in 0..len {
+            let s = first + q;
+            match self.items.last_mut() {
+                Some(PlanItem::Gather { first, len }) if *first + *len == s => *len += 1,
+                _ => self.items.push(PlanItem::Gather { first: s, len: 1 }),
+            }
+            self.local.push([a + q as u16, b + q as u16]);
+        }
+    }
+}
+
 impl SpringPlan {
     /// The plan of `particles` particles joined by springs `a[s]`–`b[s]`.
     #[must_use]
     pub fn build(particles: usize, a: &[u32], b: &[u32]) -> Self {
         let chunks = particles.div_ceil(PLAN_CHUNK);
         const { assert!(PLAN_CHUNK <= 1 << 16, "local indices are u16") };
-        let mut runs: Vec<Vec<[u32; 2]>> = vec![Vec::new(); chunks];
-        let mut local: Vec<Vec<[u16; 2]>> = vec![Vec::new(); chunks];
+        let mut per: Vec<ChunkItems> = (0..chunks).map(|_| ChunkItems::default()).collect();
         let mut cross: Vec<Vec<[u32; 2]>> = vec![Vec::new(); chunks];
         let mut crossing = Vec::new();
         for (s, (&i, &j)) in a.iter().zip(b).enumerate() {
             let (ci, cj) = (i as usize / PLAN_CHUNK, j as usize / PLAN_CHUNK);
             let s = s as u32;
             if ci == cj {
-                let list = &mut runs[ci];
-                match list.last_mut() {
-                    Some(r) if r[1] == s => r[1] = s + 1,
-                    _ => list.push([s, s + 1]),
-                }
                 let base = (ci * PLAN_CHUNK) as u32;
-                local[ci].push([(i - base) as u16, (j - base) as u16]);
+                per[ci].push(s, (i - base) as u16, (j - base) as u16);
             } else {
                 let k = crossing.len() as u32;
                 crossing.push(s);
@@ -69,38 +138,36 @@ impl SpringPlan {
                 cross[cj].push([j % PLAN_CHUNK as u32, (k << 1) | 1]);
             }
         }
-        let flatten = |lists: Vec<Vec<[u32; 2]>>, sort: bool| {
-            let mut start = Vec::with_capacity(lists.len() + 1);
-            let mut all = Vec::with_capacity(lists.iter().map(Vec::len).sum());
-            start.push(0u32);
-            for mut l in lists {
-                if sort {
-                    l.sort_unstable();
-                }
-                all.extend_from_slice(&l);
-                start.push(all.len() as u32);
-            }
-            (start, all)
-        };
-        let (run_start, runs) = flatten(runs, false);
+        let mut item_start = Vec::with_capacity(chunks + 1);
         let mut local_start = Vec::with_capacity(chunks + 1);
+        let (mut items, mut local) = (Vec::new(), Vec::new());
+        item_start.push(0u32);
         local_start.push(0u32);
-        let mut local_all = Vec::with_capacity(local.iter().map(Vec::len).sum());
-        for l in local {
-            local_all.extend_from_slice(&l);
-            local_start.push(local_all.len() as u32);
+        for mut c in per {
+            c.close();
+            items.extend_from_slice(&c.items);
+            local.extend_from_slice(&c.local);
+            item_start.push(items.len() as u32);
+            local_start.push(local.len() as u32);
         }
-        let (cross_start, cross) = flatten(cross, true);
+        let mut cross_start = Vec::with_capacity(chunks + 1);
+        let mut cross_all = Vec::with_capacity(cross.iter().map(Vec::len).sum());
+        cross_start.push(0u32);
+        for mut l in cross {
+            l.sort_unstable();
+            cross_all.extend_from_slice(&l);
+            cross_start.push(cross_all.len() as u32);
+        }
         Self {
             particles,
             springs: a.len(),
-            run_start,
-            runs,
-            local: local_all,
+            item_start,
+            items,
+            local,
             local_start,
             crossing,
             cross_start,
-            cross,
+            cross: cross_all,
         }
     }
 
@@ -113,17 +180,17 @@ impl SpringPlan {
     /// Number of chunks.
     #[must_use]
     pub fn chunks(&self) -> usize {
-        self.run_start.len().saturating_sub(1)
+        self.item_start.len().saturating_sub(1)
     }
 
-    /// The internal springs of chunk `c`, as `[first, end)` runs.
+    /// The internal springs of chunk `c`, as items in spring order.
     #[must_use]
-    pub fn runs(&self, c: usize) -> &[[u32; 2]] {
-        &self.runs[self.run_start[c] as usize..self.run_start[c + 1] as usize]
+    pub fn items(&self, c: usize) -> &[PlanItem] {
+        &self.items[self.item_start[c] as usize..self.item_start[c + 1] as usize]
     }
 
-    /// The ends of chunk `c`'s internal springs within the chunk, in the order of
-    /// [`runs`](Self::runs).
+    /// The ends of chunk `c`'s gathered springs within the chunk, in the order of its
+    /// [`PlanItem::Gather`] items.
     #[must_use]
     pub fn local_ends(&self, c: usize) -> &[[u16; 2]] {
         &self.local[self.local_start[c] as usize..self.local_start[c + 1] as usize]
@@ -147,21 +214,90 @@ impl SpringPlan {
         &self.cross[self.cross_start[c] as usize..self.cross_start[c + 1] as usize]
     }
 
+    /// Number of internal springs summed as segments.
+    #[must_use]
+    pub fn segment_springs(&self) -> usize {
+        self.items
+            .iter()
+            .map(|it| match *it {
+                PlanItem::Segment { len, .. } => len as usize,
+                PlanItem::Gather { .. } => 0,
+            })
+            .sum()
+    }
+
     /// Bytes this plan holds.
     #[must_use]
     pub fn bytes(&self) -> usize {
-        4 * (self.run_start.len()
+        4 * (self.item_start.len()
             + self.crossing.len()
             + self.cross_start.len()
             + self.local.len()
             + self.local_start.len())
-            + 8 * (self.runs.len() + self.cross.len())
+            + 8 * self.cross.len()
+            + std::mem::size_of::<PlanItem>() * self.items.len()
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Every spring is summed once per end: by its chunk's items, or as a crossing spring.
+    fn check_cover(plan: &SpringPlan, a: &[u32], b: &[u32]) {
+        let mut seen = vec![0u32; a.len()];
+        for c in 0..plan.chunks() {
+            let base = c * PLAN_CHUNK;
+            let mut local = plan.local_ends(c).iter();
+            let mut next = None;
+            for it in plan.items(c) {
+                let (first, len) = match *it {
+                    PlanItem::Segment {
+                        first,
+                        len,
+                        a: i,
+                        b: j,
+                    } => {
+                        assert!(len as usize >= MIN_SEGMENT);
+                        for q in 0..len as usize {
+                            let s = first as usize + q;
+                            assert_eq!(base + i as usize + q, a[s] as usize);
+                            assert_eq!(base + j as usize + q, b[s] as usize);
+                            assert!(i as usize + q < plan.chunk_len(c));
+                            assert!(j as usize + q < plan.chunk_len(c));
+                        }
+                        (first, len)
+                    }
+                    PlanItem::Gather { first, len } => {
+                        for s in first as usize..(first + len) as usize {
+                            let [i, j] = *local.next().expect("one local pair per gathered spring");
+                            assert_eq!(base + i as usize, a[s] as usize);
+                            assert_eq!(base + j as usize, b[s] as usize);
+                        }
+                        (first, len)
+                    }
+                };
+                assert!(next.is_none_or(|n| first >= n), "items in spring order");
+                next = Some(first + len);
+                for s in first..first + len {
+                    seen[s as usize] += 2;
+                }
+            }
+            assert!(local.next().is_none());
+            let ends = plan.crossing_ends(c);
+            assert!(ends.windows(2).all(|w| w[0] < w[1]), "sorted");
+            for &[p, e] in ends {
+                let s = plan.crossing()[(e >> 1) as usize] as usize;
+                let end = if e & 1 == 0 { a[s] } else { b[s] };
+                assert_eq!(end as usize, base + p as usize);
+                seen[s] += 1;
+            }
+        }
+        assert!(
+            seen.iter().all(|&k| k == 2),
+            "each spring has both ends summed once"
+        );
+    }
 
     #[test]
     fn every_spring_is_internal_to_one_chunk_or_crossing_with_two_ends() {
@@ -173,35 +309,64 @@ mod tests {
         b.extend([3, 0, 7 + PLAN_CHUNK as u32]);
         let plan = SpringPlan::build(n, &a, &b);
         assert_eq!(plan.chunks(), 3);
-        let mut seen = vec![0u32; a.len()];
-        for c in 0..plan.chunks() {
-            let mut local = plan.local_ends(c).iter();
-            for r in plan.runs(c) {
-                for s in r[0]..r[1] {
-                    let s = s as usize;
-                    let [i, j] = *local.next().expect("one local pair per internal spring");
-                    assert_eq!(c * PLAN_CHUNK + i as usize, a[s] as usize);
-                    assert_eq!(c * PLAN_CHUNK + j as usize, b[s] as usize);
-                    assert!((i as usize) < plan.chunk_len(c) && (j as usize) < plan.chunk_len(c));
-                    seen[s] += 2;
+        check_cover(&plan, &a, &b);
+        // The chain inside chunk 0 is one segment, then spring 5–3 is gathered.
+        assert_eq!(
+            plan.items(0),
+            &[
+                PlanItem::Segment {
+                    first: 0,
+                    len: PLAN_CHUNK as u32 - 1,
+                    a: 0,
+                    b: 1
+                },
+                PlanItem::Gather {
+                    first: n as u32 - 1,
+                    len: 1
                 }
-            }
-            assert!(local.next().is_none());
-            let ends = plan.crossing_ends(c);
-            assert!(ends.windows(2).all(|w| w[0] < w[1]), "sorted");
-            for &[p, e] in ends {
-                let s = plan.crossing()[(e >> 1) as usize] as usize;
-                let end = if e & 1 == 0 { a[s] } else { b[s] };
-                assert_eq!(end as usize, c * PLAN_CHUNK + p as usize);
-                seen[s] += 1;
+            ]
+        );
+        assert_eq!(plan.crossing().len(), 2 + 2);
+    }
+
+    #[test]
+    fn short_runs_and_scattered_springs_are_gathered() {
+        // Springs by particle, as a mesh reader emits them: no run of consecutive ends.
+        let n = 300u32;
+        let (mut a, mut b) = (Vec::new(), Vec::new());
+        for i in 0..n - 20 {
+            for o in [1, 7, 19] {
+                a.push(i);
+                b.push(i + o);
             }
         }
-        assert!(
-            seen.iter().all(|&k| k == 2),
-            "each spring has both ends summed once"
+        // A run of 7 consecutive ends (one short of a segment), then one of 8.
+        for q in 0..7 {
+            a.push(q);
+            b.push(100 + q);
+        }
+        for q in 0..8 {
+            a.push(q);
+            b.push(200 + q);
+        }
+        let plan = SpringPlan::build(n as usize, &a, &b);
+        check_cover(&plan, &a, &b);
+        let m = 3 * (n as usize - 20);
+        assert_eq!(
+            plan.items(0),
+            &[
+                PlanItem::Gather {
+                    first: 0,
+                    len: m as u32 + 7
+                },
+                PlanItem::Segment {
+                    first: m as u32 + 7,
+                    len: 8,
+                    a: 0,
+                    b: 200
+                }
+            ]
         );
-        // The chain inside a chunk is one run: chunk 0 holds springs 0..PLAN_CHUNK-1 and 5–3.
-        assert_eq!(plan.runs(0).len(), 2);
-        assert_eq!(plan.crossing().len(), 2 + 2);
+        assert_eq!(plan.segment_springs(), 8);
     }
 }

@@ -92,66 +92,49 @@ impl ModelBuilder {
     fn lattice_springs(&mut self, d: &LatticeDesc, st: SpringParams, first: usize) {
         let [nx, ny, nz] = d.size;
         let id = |i: usize, j: usize, k: usize| first + (k * ny + j) * nx + i;
-        // Springs in particle order: all springs starting at (i, j, k) come together.
+        // Each spring joins (i, j, k) + a to (i, j, k) + b. Springs go row by row (j, k), and
+        // within a row one of these offsets at a time, along i: consecutive springs then have
+        // consecutive ends, which the spring sum loads and stores as whole vectors.
+        let mut offsets: Vec<([usize; 3], [usize; 3], SpringParams, SpringFamily)> = Vec::new();
+        for b in [[1, 0, 0], [0, 1, 0], [0, 0, 1]] {
+            offsets.push(([0; 3], b, st, SpringFamily::Structural));
+        }
+        if let Some(sh) = d.shear {
+            for (a, b) in [
+                ([0, 0, 0], [1, 1, 0]),
+                ([1, 0, 0], [0, 1, 0]),
+                ([0, 0, 0], [1, 0, 1]),
+                ([1, 0, 0], [0, 0, 1]),
+                ([0, 0, 0], [0, 1, 1]),
+                ([0, 1, 0], [0, 0, 1]),
+                ([0, 0, 0], [1, 1, 1]),
+                ([1, 0, 0], [0, 1, 1]),
+                ([0, 1, 0], [1, 0, 1]),
+                ([0, 0, 1], [1, 1, 0]),
+            ] {
+                offsets.push((a, b, sh, SpringFamily::Shear));
+            }
+        }
+        if let Some(be) = d.bending {
+            for b in [[2, 0, 0], [0, 2, 0], [0, 0, 2]] {
+                offsets.push(([0; 3], b, be, SpringFamily::Bending));
+            }
+        }
         for k in 0..nz {
             for j in 0..ny {
-                for i in 0..nx {
-                    let p = id(i, j, k);
-                    let (xi, yj, zk) = (i + 1 < nx, j + 1 < ny, k + 1 < nz);
-                    for (ok, q) in [
-                        (xi, (i + 1, j, k)),
-                        (yj, (i, j + 1, k)),
-                        (zk, (i, j, k + 1)),
-                    ] {
-                        if ok {
-                            self.add_spring_of(
-                                p,
-                                id(q.0, q.1, q.2),
-                                st,
-                                None,
-                                SpringFamily::Structural,
-                            );
-                        }
+                for &(a, b, params, family) in &offsets {
+                    let reach = [0, 1, 2].map(|c| a[c].max(b[c]));
+                    if j + reach[1] >= ny || k + reach[2] >= nz || reach[0] >= nx {
+                        continue;
                     }
-                    if let Some(sh) = d.shear {
-                        let mut diag = |a: usize, b: usize| {
-                            self.add_spring_of(a, b, sh, None, SpringFamily::Shear)
-                        };
-                        if xi && yj {
-                            diag(p, id(i + 1, j + 1, k));
-                            diag(id(i + 1, j, k), id(i, j + 1, k));
-                        }
-                        if xi && zk {
-                            diag(p, id(i + 1, j, k + 1));
-                            diag(id(i + 1, j, k), id(i, j, k + 1));
-                        }
-                        if yj && zk {
-                            diag(p, id(i, j + 1, k + 1));
-                            diag(id(i, j + 1, k), id(i, j, k + 1));
-                        }
-                        if xi && yj && zk {
-                            diag(p, id(i + 1, j + 1, k + 1));
-                            diag(id(i + 1, j, k), id(i, j + 1, k + 1));
-                            diag(id(i, j + 1, k), id(i + 1, j, k + 1));
-                            diag(id(i, j, k + 1), id(i + 1, j + 1, k));
-                        }
-                    }
-                    if let Some(be) = d.bending {
-                        for (ok, q) in [
-                            (i + 2 < nx, (i + 2, j, k)),
-                            (j + 2 < ny, (i, j + 2, k)),
-                            (k + 2 < nz, (i, j, k + 2)),
-                        ] {
-                            if ok {
-                                self.add_spring_of(
-                                    p,
-                                    id(q.0, q.1, q.2),
-                                    be,
-                                    None,
-                                    SpringFamily::Bending,
-                                );
-                            }
-                        }
+                    for i in 0..nx - reach[0] {
+                        self.add_spring_of(
+                            id(i + a[0], j + a[1], k + a[2]),
+                            id(i + b[0], j + b[1], k + b[2]),
+                            params,
+                            None,
+                            family,
+                        );
                     }
                 }
             }

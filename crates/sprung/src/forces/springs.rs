@@ -20,7 +20,7 @@ use super::{Force, ForceContext};
 use crate::model::{Model, Springs};
 use crate::parallel;
 use crate::real::{Real, Vec3, Vector3};
-use crate::spring_plan::{PLAN_CHUNK, SpringPlan};
+use crate::spring_plan::{PLAN_CHUNK, PlanItem, SpringPlan};
 
 /// The springs of the model, as a force.
 #[derive(Debug, Default)]
@@ -74,8 +74,10 @@ impl<R: Real> SpringForces<R> {
 
     /// One pass over the particles, chunk by chunk: each particle's acceleration
     /// a_i = w_i·(base_i + Σ springs) + g (exactly zero for a pinned particle), with the spring
-    /// sum taken in the same order as [`Force::accumulate`], is handed to
-    /// `update(&mut x_i, &mut v_i, a_i)`, which returns whether the new x_i and v_i are finite.
+    /// sum taken in the same order as [`Force::accumulate`], is handed, a chunk of particles
+    /// at a time, to `update(x, v, a)`, which updates the chunk's `x` and `v` from `a` and
+    /// returns the first particle of the chunk (counted from the chunk's start) whose new
+    /// position or velocity is not finite.
     /// `base`, when given, holds the other forces on each particle (newtons) and is used as
     /// scratch. Every spring force is computed from the positions and velocities at the start
     /// of the call. Returns the first particle whose update was not finite.
@@ -89,7 +91,7 @@ impl<R: Real> SpringForces<R> {
         update: F,
     ) -> Option<usize>
     where
-        F: Fn(&mut Vec3<R>, &mut Vec3<R>, Vec3<R>) -> bool + Sync + Send,
+        F: Fn(&mut [Vec3<R>], &mut [Vec3<R>], &[Vec3<R>]) -> Option<usize> + Sync + Send,
     {
         let plan = model.spring_plan();
         let sp = &model.springs;
@@ -100,24 +102,21 @@ impl<R: Real> SpringForces<R> {
         }
         let (cross, slots) = (&self.crossing, &self.slots);
         let w = &model.inv_mass;
+        let pass = FusedPass {
+            sp,
+            plan,
+            cross,
+            w,
+            g,
+            update: &update,
+        };
         let chunk_pass = |c: usize, xc: &mut [Vec3<R>], vc: &mut [Vec3<R>], acc: &mut [Vec3<R>]| {
-            let start = c * PLAN_CHUNK;
-            add_internal(sp, plan, c, xc, vc, acc);
-            add_crossing::<R>(plan.crossing_ends(c), cross, acc);
-            let mut bad = None;
-            for (k, ((xi, vi), fi)) in xc.iter_mut().zip(vc.iter_mut()).zip(acc.iter()).enumerate()
-            {
-                let wi = w[start + k];
-                let ai = if wi == R::zero() {
-                    Vec3::<R>::ZERO
-                } else {
-                    *fi * wi + g
-                };
-                if !update(xi, vi, ai) && bad.is_none() {
-                    bad = Some(start + k);
-                }
+            #[cfg(target_arch = "x86_64")]
+            if crate::simd::avx2() {
+                // SAFETY: the CPU has AVX2 (checked just now).
+                return unsafe { pass.chunk_avx2(c, xc, vc, acc) };
             }
-            bad
+            pass.chunk(c, xc, vc, acc, false)
         };
         match base {
             Some(base) => parallel::chunks3(x, v, base, PLAN_CHUNK, |c, xc, vc, bc| {
@@ -132,6 +131,81 @@ impl<R: Real> SpringForces<R> {
             }),
         }
     }
+}
+
+/// What each chunk of [`SpringForces::fused_update`] reads.
+struct FusedPass<'a, R: Real, F> {
+    sp: &'a Springs<R>,
+    plan: &'a SpringPlan,
+    cross: &'a [Vec3<R>],
+    w: &'a [R],
+    g: Vec3<R>,
+    update: &'a F,
+}
+
+impl<R: Real, F> FusedPass<'_, R, F>
+where
+    F: Fn(&mut [Vec3<R>], &mut [Vec3<R>], &[Vec3<R>]) -> Option<usize>,
+{
+    /// Chunk `c`: its spring sums into `acc` (which holds the other forces), accelerations,
+    /// then the integrator's update. Returns the first particle that is not finite.
+    #[inline(always)]
+    fn chunk(
+        &self,
+        c: usize,
+        xc: &mut [Vec3<R>],
+        vc: &mut [Vec3<R>],
+        acc: &mut [Vec3<R>],
+        avx2: bool,
+    ) -> Option<usize> {
+        let start = c * PLAN_CHUNK;
+        add_internal(self.sp, self.plan, c, xc, vc, acc, avx2);
+        add_crossing::<R>(self.plan.crossing_ends(c), self.cross, acc);
+        let g = self.g;
+        for (ai, &wi) in acc.iter_mut().zip(&self.w[start..start + xc.len()]) {
+            *ai = if wi == R::zero() {
+                Vec3::<R>::ZERO
+            } else {
+                *ai * wi + g
+            };
+        }
+        (self.update)(xc, vc, acc).map(|k| start + k)
+    }
+
+    /// [`chunk`](Self::chunk) compiled for AVX2.
+    ///
+    /// # Safety
+    /// The CPU must have AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn chunk_avx2(
+        &self,
+        c: usize,
+        xc: &mut [Vec3<R>],
+        vc: &mut [Vec3<R>],
+        acc: &mut [Vec3<R>],
+    ) -> Option<usize> {
+        self.chunk(c, xc, vc, acc, true)
+    }
+}
+
+/// Chunk `c`'s spring sums (internal, then crossing) into `f`, compiled for AVX2.
+///
+/// # Safety
+/// The CPU must have AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn springs_avx2<R: Real>(
+    sp: &Springs<R>,
+    plan: &SpringPlan,
+    c: usize,
+    x: &[Vec3<R>],
+    v: &[Vec3<R>],
+    f: &mut [Vec3<R>],
+    cross: &[Vec3<R>],
+) {
+    add_internal(sp, plan, c, x, v, f, true);
+    add_crossing::<R>(plan.crossing_ends(c), cross, f);
 }
 
 /// Springs whose forces are computed together, as arrays the compiler vectorises.
@@ -170,10 +244,51 @@ fn force_between<R: Real>(
     Vec3::<R>::new(f[0], f[1], f[2])
 }
 
-/// Adds the forces of chunk `c`'s internal springs to `f`; `x`, `v` and `f` are the chunk's
-/// slices. Springs go [`LANES`] at a time: gather their ends, compute the forces as arrays,
-/// then add them in spring order.
-#[inline]
+/// The force of [`LANES`] springs on their `a` ends, from their ends' separations `d` and
+/// separation speeds `u` (component arrays); the result replaces `d`. The expression of
+/// [`lane`], one stage at a time over the arrays, so that the compiler vectorises it.
+#[inline(always)]
+fn block_forces<R: Real>(
+    d: &mut [[R; LANES]; 3],
+    u: &[[R; LANES]; 3],
+    k: &[R; LANES],
+    rest: &[R; LANES],
+    kd: &[R; LANES],
+) {
+    let z = [R::zero(); LANES];
+    let mut len = z;
+    for q in 0..LANES {
+        len[q] = (d[0][q] * d[0][q] + d[1][q] * d[1][q] + d[2][q] * d[2][q]).sqrt();
+    }
+    let mut inv = z;
+    for q in 0..LANES {
+        inv[q] = R::one() / len[q];
+    }
+    for dc in d.iter_mut() {
+        for q in 0..LANES {
+            dc[q] *= inv[q];
+        }
+    }
+    let mut mag = z;
+    for q in 0..LANES {
+        mag[q] = k[q] * (len[q] - rest[q])
+            + kd[q] * (d[0][q] * u[0][q] + d[1][q] * u[1][q] + d[2][q] * u[2][q]);
+    }
+    for dc in d.iter_mut() {
+        for q in 0..LANES {
+            let ok = len[q] > R::min_positive_value();
+            dc[q] = if ok { dc[q] * mag[q] } else { R::zero() };
+        }
+    }
+}
+
+/// Springs of a segment whose forces are computed before they are added to their ends.
+const SEGMENT_BATCH: usize = 256;
+
+/// Adds the forces of chunk `c`'s internal springs to `f`, item by item in the plan's order;
+/// `x`, `v` and `f` are the chunk's slices. `avx2`: whether the CPU has AVX2 (as
+/// [`simd::avx2`](crate::simd) reports) and this code is compiled for it.
+#[inline(always)]
 fn add_internal<R: Real>(
     sp: &Springs<R>,
     plan: &SpringPlan,
@@ -181,6 +296,7 @@ fn add_internal<R: Real>(
     x: &[Vec3<R>],
     v: &[Vec3<R>],
     f: &mut [Vec3<R>],
+    avx2: bool,
 ) {
     let len = plan.chunk_len(c);
     assert!(
@@ -188,104 +304,210 @@ fn add_internal<R: Real>(
         "chunk slices"
     );
     let mut ends = plan.local_ends(c);
-    for &[lo, hi] in plan.runs(c) {
-        let r = lo as usize..hi as usize;
-        let (k, l, kd) = (
-            &sp.stiffness[r.clone()],
-            &sp.rest_length[r.clone()],
-            &sp.damping[r],
-        );
-        let n = k.len();
-        let (ij, rest) = ends.split_at(n);
-        ends = rest;
-        // SAFETY: every local index of the plan is below `plan.chunk_len(c)` (SpringPlan::build
-        // takes them from ends inside the chunk), and `x`, `v`, `f` have that length
-        // (asserted above).
-        let at = |s: &[Vec3<R>], i: u16| unsafe { *s.get_unchecked(i as usize) };
-        let mut t = 0;
-        while t + LANES <= n {
-            let z = [R::zero(); LANES];
-            let (mut dx, mut dy, mut dz, mut ux, mut uy, mut uz) = (z, z, z, z, z, z);
-            let blk: &[[u16; 2]; LANES] = ij[t..t + LANES].try_into().expect("LANES ends");
-            for q in 0..LANES {
-                let [i, j] = blk[q];
-                let (i, j) = (i as usize, j as usize);
-                // SAFETY: as for `at`.
-                let (dd, vv) = unsafe {
-                    (
-                        (*x.get_unchecked(j) - *x.get_unchecked(i)).to_array(),
-                        (*v.get_unchecked(j) - *v.get_unchecked(i)).to_array(),
-                    )
-                };
-                (dx[q], dy[q], dz[q]) = (dd[0], dd[1], dd[2]);
-                (ux[q], uy[q], uz[q]) = (vv[0], vv[1], vv[2]);
+    let mut buf = [R::zero(); 3 * SEGMENT_BATCH];
+    for item in plan.items(c) {
+        match *item {
+            PlanItem::Segment { first, len, a, b } => {
+                let r = first as usize..(first + len) as usize;
+                add_segment(sp, r, a.into(), b.into(), x, v, f, &mut buf, avx2);
             }
-            let kk: &[R; LANES] = k[t..t + LANES].try_into().expect("LANES springs");
-            let ll: &[R; LANES] = l[t..t + LANES].try_into().expect("LANES springs");
-            let dd: &[R; LANES] = kd[t..t + LANES].try_into().expect("LANES springs");
-            // The expression of `lane`, one stage at a time over the arrays (so that the
-            // compiler vectorises it); dx.. end as the force.
-            let mut len = z;
-            for q in 0..LANES {
-                len[q] = (dx[q] * dx[q] + dy[q] * dy[q] + dz[q] * dz[q]).sqrt();
-            }
-            let mut inv = z;
-            for q in 0..LANES {
-                inv[q] = R::one() / len[q];
-            }
-            for q in 0..LANES {
-                dx[q] *= inv[q];
-                dy[q] *= inv[q];
-                dz[q] *= inv[q];
-            }
-            let mut mag = z;
-            for q in 0..LANES {
-                mag[q] = kk[q] * (len[q] - ll[q])
-                    + dd[q] * (dx[q] * ux[q] + dy[q] * uy[q] + dz[q] * uz[q]);
-            }
-            for q in 0..LANES {
-                let ok = len[q] > R::min_positive_value();
-                dx[q] = if ok { dx[q] * mag[q] } else { R::zero() };
-                dy[q] = if ok { dy[q] * mag[q] } else { R::zero() };
-                dz[q] = if ok { dz[q] * mag[q] } else { R::zero() };
-            }
-            // Springs of one `a` end come in a row (builders emit them by particle): their
-            // forces on it are summed in a register and added to f once, which keeps the
-            // adds to f from waiting on each other. The order is fixed by the plan alone.
-            let mut cur = blk[0][0];
-            let mut sum = Vec3::<R>::ZERO;
-            for q in 0..LANES {
-                let [i, j] = blk[q];
-                let fs = Vec3::<R>::new(dx[q], dy[q], dz[q]);
-                if i != cur {
-                    // SAFETY: as for `at`.
-                    unsafe { *f.get_unchecked_mut(cur as usize) += sum };
-                    cur = i;
-                    sum = fs;
-                } else {
-                    sum += fs;
-                }
-                // SAFETY: as for `at`.
-                unsafe { *f.get_unchecked_mut(j as usize) -= fs };
-            }
-            // SAFETY: as for `at`.
-            unsafe { *f.get_unchecked_mut(cur as usize) += sum };
-            t += LANES;
-        }
-        for t in t..n {
-            let [i, j] = ij[t];
-            let fs = force_between(at(x, i), at(x, j), at(v, i), at(v, j), k[t], l[t], kd[t]);
-            // SAFETY: as for `at`.
-            unsafe {
-                *f.get_unchecked_mut(i as usize) += fs;
-                *f.get_unchecked_mut(j as usize) -= fs;
+            PlanItem::Gather { first, len } => {
+                let (ij, rest) = ends.split_at(len as usize);
+                ends = rest;
+                add_gathered(sp, first as usize, ij, x, v, f);
             }
         }
     }
 }
 
+/// Adds the forces of springs `springs`, spring `springs.start + q` joining particles
+/// `a + q` and `b + q` of the chunk. [`SEGMENT_BATCH`] springs at a time: their forces are
+/// computed into `buf` ([`LANES`] at a time, from contiguous loads; in f32 under AVX2 through
+/// [`simd::spring_block_f32`](crate::simd), which gives the same bits), then added to the
+/// `a` ends and subtracted from the `b` ends, each as one contiguous pass. (Adding each
+/// block at once would read ends that the block before has just written, when `b` is close
+/// to `a`, and wait on it.)
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn add_segment<R: Real>(
+    sp: &Springs<R>,
+    springs: std::ops::Range<usize>,
+    a: usize,
+    b: usize,
+    x: &[Vec3<R>],
+    v: &[Vec3<R>],
+    f: &mut [Vec3<R>],
+    buf: &mut [R; 3 * SEGMENT_BATCH],
+    avx2: bool,
+) {
+    let _ = avx2;
+    let n = springs.len();
+    assert!(
+        a + n <= x.len() && b + n <= x.len(),
+        "segment ends inside the chunk"
+    );
+    let (xs, vs): (&[R], &[R]) = (bytemuck::cast_slice(x), bytemuck::cast_slice(v));
+    let mut s0 = 0;
+    while s0 < n {
+        let m = (n - s0).min(SEGMENT_BATCH);
+        let r = springs.start + s0..springs.start + s0 + m;
+        let (k, l, kd) = (
+            &sp.stiffness[r.clone()],
+            &sp.rest_length[r.clone()],
+            &sp.damping[r],
+        );
+        let (ia, ib) = (a + s0, b + s0);
+        let mut q = 0;
+        while q + LANES <= m {
+            let kk: &[R; LANES] = k[q..q + LANES].try_into().expect("LANES springs");
+            let ll: &[R; LANES] = l[q..q + LANES].try_into().expect("LANES springs");
+            let dd: &[R; LANES] = kd[q..q + LANES].try_into().expect("LANES springs");
+            #[cfg(target_arch = "x86_64")]
+            if avx2 && std::any::TypeId::of::<R>() == std::any::TypeId::of::<f32>() {
+                let as32 = |p: &[R; LANES]| -> [f32; LANES] { bytemuck::cast(*p) };
+                // SAFETY: the CPU has AVX2 (`avx2`); R is f32, so the slices hold f32
+                // components; particles ia + q..ia + q + LANES and ib + q..ib + q + LANES are
+                // inside x and v (asserted above: q + LANES <= m <= n); buf holds
+                // 3·SEGMENT_BATCH >= 3(q + LANES) components.
+                unsafe {
+                    crate::simd::spring_block_f32(
+                        xs.as_ptr().cast(),
+                        vs.as_ptr().cast(),
+                        buf.as_mut_ptr().add(3 * q).cast(),
+                        ia + q,
+                        ib + q,
+                        &as32(kk),
+                        &as32(ll),
+                        &as32(dd),
+                    );
+                }
+                q += LANES;
+                continue;
+            }
+            let comps = |s: &[R], p: usize| -> [R; 3 * LANES] {
+                s[3 * p..3 * (p + LANES)]
+                    .try_into()
+                    .expect("LANES particles")
+            };
+            let (xa, xb, va, vb) = (
+                comps(xs, ia + q),
+                comps(xs, ib + q),
+                comps(vs, ia + q),
+                comps(vs, ib + q),
+            );
+            let z = [R::zero(); LANES];
+            let (mut d, mut u) = ([z; 3], [z; 3]);
+            for p in 0..LANES {
+                for e in 0..3 {
+                    d[e][p] = xb[3 * p + e] - xa[3 * p + e];
+                    u[e][p] = vb[3 * p + e] - va[3 * p + e];
+                }
+            }
+            block_forces(&mut d, &u, kk, ll, dd);
+            for p in 0..LANES {
+                for e in 0..3 {
+                    buf[3 * (q + p) + e] = d[e][p];
+                }
+            }
+            q += LANES;
+        }
+        for q in q..m {
+            let (pa, pb) = (3 * (ia + q), 3 * (ib + q));
+            let d = [0, 1, 2].map(|e| xs[pb + e] - xs[pa + e]);
+            let u = [0, 1, 2].map(|e| vs[pb + e] - vs[pa + e]);
+            buf[3 * q..3 * q + 3].copy_from_slice(&lane(d, u, k[q], l[q], kd[q]));
+        }
+        let fs: &mut [R] = bytemuck::cast_slice_mut(f);
+        for (fc, &bc) in fs[3 * ia..3 * (ia + m)].iter_mut().zip(&buf[..3 * m]) {
+            *fc += bc;
+        }
+        for (fc, &bc) in fs[3 * ib..3 * (ib + m)].iter_mut().zip(&buf[..3 * m]) {
+            *fc -= bc;
+        }
+        s0 += m;
+    }
+}
+
+/// Adds the forces of springs `first..first + ends.len()`, whose ends within the chunk are
+/// `ends`. [`LANES`] at a time: gather their ends, compute the forces as arrays, then add
+/// them in spring order.
+#[inline(always)]
+fn add_gathered<R: Real>(
+    sp: &Springs<R>,
+    first: usize,
+    ij: &[[u16; 2]],
+    x: &[Vec3<R>],
+    v: &[Vec3<R>],
+    f: &mut [Vec3<R>],
+) {
+    let n = ij.len();
+    let r = first..first + n;
+    let (k, l, kd) = (
+        &sp.stiffness[r.clone()],
+        &sp.rest_length[r.clone()],
+        &sp.damping[r],
+    );
+    assert!(x.len() == f.len() && v.len() == f.len(), "chunk slices");
+    // SAFETY: every local index of the plan is below the chunk's length (SpringPlan::build
+    // takes them from ends inside the chunk), which is the length of x, v and f (asserted by
+    // the caller, add_internal, and above).
+    let at = |s: &[Vec3<R>], i: u16| unsafe { *s.get_unchecked(i as usize) };
+    let mut t = 0;
+    while t + LANES <= n {
+        let z = [R::zero(); LANES];
+        let (mut d, mut u) = ([z; 3], [z; 3]);
+        let blk: &[[u16; 2]; LANES] = ij[t..t + LANES].try_into().expect("LANES ends");
+        for q in 0..LANES {
+            let [i, j] = blk[q];
+            let (dd, vv) = (
+                (at(x, j) - at(x, i)).to_array(),
+                (at(v, j) - at(v, i)).to_array(),
+            );
+            for e in 0..3 {
+                d[e][q] = dd[e];
+                u[e][q] = vv[e];
+            }
+        }
+        let kk: &[R; LANES] = k[t..t + LANES].try_into().expect("LANES springs");
+        let ll: &[R; LANES] = l[t..t + LANES].try_into().expect("LANES springs");
+        let dd: &[R; LANES] = kd[t..t + LANES].try_into().expect("LANES springs");
+        block_forces(&mut d, &u, kk, ll, dd);
+        // Springs of one `a` end come in a row (builders that emit springs by particle):
+        // their forces on it are summed in a register and added to f once, which keeps the
+        // adds to f from waiting on each other. The order is fixed by the plan alone.
+        let mut cur = blk[0][0];
+        let mut sum = Vec3::<R>::ZERO;
+        for q in 0..LANES {
+            let [i, j] = blk[q];
+            let fs = Vec3::<R>::new(d[0][q], d[1][q], d[2][q]);
+            if i != cur {
+                // SAFETY: as for `at`.
+                unsafe { *f.get_unchecked_mut(cur as usize) += sum };
+                cur = i;
+                sum = fs;
+            } else {
+                sum += fs;
+            }
+            // SAFETY: as for `at`.
+            unsafe { *f.get_unchecked_mut(j as usize) -= fs };
+        }
+        // SAFETY: as for `at`.
+        unsafe { *f.get_unchecked_mut(cur as usize) += sum };
+        t += LANES;
+    }
+    for t in t..n {
+        let [i, j] = ij[t];
+        let fs = force_between(at(x, i), at(x, j), at(v, i), at(v, j), k[t], l[t], kd[t]);
+        // SAFETY: as for `at`.
+        unsafe {
+            *f.get_unchecked_mut(i as usize) += fs;
+            *f.get_unchecked_mut(j as usize) -= fs;
+        }
+    }
+}
+
 /// Adds the crossing springs' forces to the chunk's ends of them.
-#[inline]
+#[inline(always)]
 fn add_crossing<R: Real>(ends: &[[u32; 2]], cross: &[Vec3<R>], f: &mut [Vec3<R>]) {
     for &[p, e] in ends {
         let fs = cross[(e >> 1) as usize];
@@ -313,9 +535,15 @@ impl<R: Real> Force<R> for SpringForces<R> {
         self.crossing_forces(plan, sp, x, v);
         let cross = &self.crossing;
         parallel::chunks1(f, PLAN_CHUNK, |c, fc| {
-            let start = c * PLAN_CHUNK;
-            let r = start..start + fc.len();
-            add_internal(sp, plan, c, &x[r.clone()], &v[r], fc);
+            let r = c * PLAN_CHUNK..c * PLAN_CHUNK + fc.len();
+            let (xc, vc) = (&x[r.clone()], &v[r]);
+            #[cfg(target_arch = "x86_64")]
+            if crate::simd::avx2() {
+                // SAFETY: the CPU has AVX2 (checked just now).
+                unsafe { springs_avx2(sp, plan, c, xc, vc, fc, cross) };
+                return;
+            }
+            add_internal(sp, plan, c, xc, vc, fc, false);
             add_crossing::<R>(plan.crossing_ends(c), cross, fc);
         });
     }
@@ -356,5 +584,126 @@ impl<R: Real> Force<R> for SpringForces<R> {
 
     fn as_any(&self) -> &dyn std::any::Any {
         self
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::builder::{ClothDesc, ModelBuilder};
+    use crate::model::SpringParams;
+    use crate::real::vec3;
+
+    /// A cloth over two chunks (segments and crossing springs) plus springs that no grid
+    /// emits (gathered), its particles moved off the grid and set moving.
+    fn jostled<R: Real>() -> (Model<R>, Vec<Vec3<R>>, Vec<Vec3<R>>) {
+        let mut b = ModelBuilder::new();
+        b.cloth(&ClothDesc {
+            name: "c".into(),
+            origin: [0.0; 3],
+            u: [1.0, 0.0, 0.0],
+            v: [0.0, 0.0, 1.0],
+            width: 101,
+            height: 97,
+            spacing: 0.01,
+            particle_mass: 0.001,
+            radius: 0.0,
+            structural: SpringParams::new(50.0, 0.01),
+            shear: Some(SpringParams::new(20.0, 0.005)),
+            bending: Some(SpringParams::new(5.0, 0.0)),
+            pins: vec![],
+        })
+        .expect("valid cloth");
+        for s in 0..500 {
+            let (i, j) = ((s * 37) % 9797, (s * 101 + 13) % 9797);
+            if i != j {
+                b.add_spring(i, j, SpringParams::new(3.0, 0.02), Some(0.05));
+            }
+        }
+        let (model, state) = b.finalize::<R>().expect("valid model");
+        let mut r = 0x2545_f491_4f6c_dd1du64;
+        let mut rnd = move || {
+            r ^= r << 13;
+            r ^= r >> 7;
+            r ^= r << 17;
+            (r >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let mut j = |p: Vec3<R>, s: f64| p + vec3::<R>(s * rnd(), s * rnd(), s * rnd());
+        let x: Vec<_> = state.x.iter().map(|&p| j(p, 0.004)).collect();
+        let v: Vec<_> = state.v.iter().map(|&p| j(p, 0.3)).collect();
+        (model, x, v)
+    }
+
+    /// The spring sum chunk by chunk, portable (`avx2` false) or compiled for AVX2.
+    fn sum<R: Real>(model: &Model<R>, x: &[Vec3<R>], v: &[Vec3<R>], avx2: bool) -> Vec<Vec3<R>> {
+        let mut sf = SpringForces::<R>::new();
+        let plan = model.spring_plan();
+        sf.crossing_forces(plan, &model.springs, x, v);
+        let mut f = vec![Vec3::<R>::ZERO; x.len()];
+        for (c, fc) in f.chunks_mut(PLAN_CHUNK).enumerate() {
+            let r = c * PLAN_CHUNK..c * PLAN_CHUNK + fc.len();
+            let (xc, vc) = (&x[r.clone()], &v[r]);
+            if avx2 {
+                #[cfg(target_arch = "x86_64")]
+                // SAFETY: only called when the CPU has AVX2.
+                unsafe {
+                    springs_avx2(&model.springs, plan, c, xc, vc, fc, &sf.crossing);
+                }
+            } else {
+                add_internal(&model.springs, plan, c, xc, vc, fc, false);
+                add_crossing::<R>(plan.crossing_ends(c), &sf.crossing, fc);
+            }
+        }
+        f
+    }
+
+    fn check<R: Real>(tol: f64) {
+        let (model, x, v) = jostled::<R>();
+        let plan = model.spring_plan();
+        assert_eq!(plan.chunks(), 2);
+        assert!(plan.segment_springs() > model.springs.len() * 9 / 10);
+        assert!(!plan.crossing().is_empty());
+        let got = sum(&model, &x, &v, false);
+        // Spring by spring in index order, in f64.
+        let sp = &model.springs;
+        let mut want = vec![[0.0f64; 3]; x.len()];
+        for s in 0..sp.len() {
+            let (a, b) = (sp.a[s] as usize, sp.b[s] as usize);
+            let f = crate::real::to_f64::<R>(force_between(
+                x[a],
+                x[b],
+                v[a],
+                v[b],
+                sp.stiffness[s],
+                sp.rest_length[s],
+                sp.damping[s],
+            ));
+            (0..3).for_each(|e| {
+                want[a][e] += f[e];
+                want[b][e] -= f[e];
+            });
+        }
+        let scale = want.iter().flatten().fold(0.0f64, |m, c| m.max(c.abs()));
+        assert!(scale > 0.1, "the springs pull ({scale} N)");
+        for (g, w) in got.iter().zip(&want) {
+            let g = crate::real::to_f64::<R>(*g);
+            (0..3).for_each(|e| assert!((g[e] - w[e]).abs() <= tol * scale, "{g:?} vs {w:?}"));
+        }
+        #[cfg(target_arch = "x86_64")]
+        if crate::simd::avx2() {
+            let wide = sum(&model, &x, &v, true);
+            let bits = |f: &[Vec3<R>]| -> Vec<[u64; 3]> {
+                f.iter()
+                    .map(|p| crate::real::to_f64::<R>(*p).map(f64::to_bits))
+                    .collect()
+            };
+            assert!(bits(&wide) == bits(&got), "AVX2 and portable sums differ");
+        }
+    }
+
+    #[test]
+    fn the_chunked_sum_is_the_sum_of_every_spring_and_avx2_gives_the_same_bits() {
+        check::<f32>(1e-5);
+        check::<f64>(1e-12);
     }
 }

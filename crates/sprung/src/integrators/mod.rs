@@ -282,7 +282,7 @@ impl<R: Real> System<'_, R> {
         update: F,
     ) -> Option<Option<usize>>
     where
-        F: Fn(&mut Vec3<R>, &mut Vec3<R>, Vec3<R>) -> bool + Sync + Send,
+        F: Fn(&mut [Vec3<R>], &mut [Vec3<R>], &[Vec3<R>]) -> Option<usize> + Sync + Send,
     {
         if !self.fused || self.forces.iter().filter(|f| is_springs(&***f)).count() != 1 {
             return None;
@@ -364,6 +364,31 @@ fn is_springs<R: Real>(f: &dyn Force<R>) -> bool {
 /// `x[i] += v[i]·h` for every particle.
 pub(crate) fn axpy<R: Real>(x: &mut [Vec3<R>], v: &[Vec3<R>], h: R) {
     parallel::for_each(x, |i, xi| *xi += v[i] * h);
+}
+
+/// The components of a particle array, as one flat array (x0, y0, z0, x1, ...).
+#[inline]
+pub(crate) fn flat<R: Real>(a: &[Vec3<R>]) -> &[R] {
+    bytemuck::cast_slice(a)
+}
+
+/// As [`flat`], mutable.
+#[inline]
+pub(crate) fn flat_mut<R: Real>(a: &mut [Vec3<R>]) -> &mut [R] {
+    bytemuck::cast_slice_mut(a)
+}
+
+/// The first particle whose position or velocity is not finite (one vectorised pass over
+/// the components when every one is, as is usual).
+#[inline]
+pub(crate) fn first_non_finite<R: Real>(x: &[Vec3<R>], v: &[Vec3<R>]) -> Option<usize> {
+    let all = |a: &[R]| a.iter().fold(true, |ok, c| ok & c.is_finite());
+    if all(flat(x)) && all(flat(v)) {
+        return None;
+    }
+    x.iter()
+        .zip(v)
+        .position(|(x, v)| !(x.is_finite() && v.is_finite()))
 }
 
 /// A scratch array of `n` zero vectors, reusing `buf`'s allocation.

@@ -2,10 +2,12 @@
 //! Order 1, symplectic: on an oscillator the energy error oscillates (amplitude about
 //! ω·dt/2 of the energy) and stays bounded for ω·dt < 2; beyond that it blows up.
 
-use super::{Finite, Integrator, IntegratorKind, System, axpy, scratch};
+use super::{
+    Finite, Integrator, IntegratorKind, System, axpy, first_non_finite, flat, flat_mut, scratch,
+};
 use crate::error::Result;
 use crate::parallel;
-use crate::real::{Real, Vec3, Vector3};
+use crate::real::{Real, Vec3};
 use crate::state::{State, VelocityLayout};
 
 /// Symplectic Euler.
@@ -27,9 +29,12 @@ impl<R: Real> Integrator<R> for SymplecticEuler<R> {
     fn step(&mut self, sys: &mut System<R>, state: &mut State<R>, dt: R, damping: R) -> Finite {
         let State { t, x, v, .. } = state;
         let fused = sys.fused_step(*t, x, v, &mut self.a, |x, v, a| {
-            *v = *v * damping + a * dt;
-            *x += *v * dt;
-            x.is_finite() && v.is_finite()
+            let (xs, vs) = (flat_mut::<R>(x), flat_mut::<R>(v));
+            for ((xc, vc), &ac) in xs.iter_mut().zip(vs.iter_mut()).zip(flat::<R>(a)) {
+                *vc = *vc * damping + ac * dt;
+                *xc += *vc * dt;
+            }
+            first_non_finite::<R>(x, v)
         });
         if let Some(bad) = fused {
             return Finite::Checked(bad);

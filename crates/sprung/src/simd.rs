@@ -1,0 +1,192 @@
+//! Wider vectors where the CPU has them, with the same bits as everywhere else.
+//!
+//! The hot loops are written once, as portable Rust over small arrays, inlined into two
+//! functions: one compiled for AVX2 (`#[target_feature]`), run when [`avx2`] says the CPU has
+//! it (checked at run time; the build itself targets plain x86-64), and one as it is. Both use the same IEEE operations in the
+//! same order: no fused multiply-adds (Rust never contracts `a * b + c`), no approximate
+//! reciprocals, so a result never depends on which one ran.
+//!
+//! [`spring_block_f32`] is the one hand-written kernel: eight f32 springs whose ends are
+//! consecutive particles (`i..i + 8` joined to `j..j + 8`, as grid builders emit them),
+//! loading their 12-byte vectors as whole 256-bit registers. It is the
+//! expression of `forces::springs::lane`, operation for operation; a test checks it against
+//! the portable loop bit for bit.
+
+/// Whether the CPU has AVX2 (checked once, then cached by the standard library).
+#[cfg(target_arch = "x86_64")]
+#[inline]
+pub(crate) fn avx2() -> bool {
+    std::arch::is_x86_feature_detected!("avx2")
+}
+
+/// Writes the forces of the eight springs `(i + q, j + q)`, q < 8, on their `a` ends to
+/// `out[3q..3q + 3]`. `x` and `v` point at the first component of particle 0 of the slices
+/// they belong to; `k`, `rest` and `kd` are the springs' parameters.
+///
+/// # Safety
+/// The CPU must have AVX2; particles `i..i + 8` and `j..j + 8` must lie inside the two slices
+/// (each particle three consecutive `f32`), and `out` must be valid for 24 writes.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+#[allow(clippy::too_many_arguments)]
+pub(crate) unsafe fn spring_block_f32(
+    x: *const f32,
+    v: *const f32,
+    out: *mut f32,
+    i: usize,
+    j: usize,
+    k: &[f32; 8],
+    rest: &[f32; 8],
+    kd: &[f32; 8],
+) {
+    use std::arch::x86_64::*;
+    // Eight particles' 24 components, as three registers whose low halves hold particles
+    // 0..4 and high halves 4..8: [x0 y0 z0 x1 | x4 y4 z4 x5], [y1 z1 x2 y2 | y5 z5 x6 y6],
+    // [z2 x3 y3 z3 | z6 x7 y7 z7]. Loading them so takes no shuffles.
+    let load = |p: *const f32| {
+        // SAFETY: p..p + 24 lies in the slice (the caller's contract).
+        unsafe {
+            [
+                _mm256_loadu2_m128(p.add(12), p),
+                _mm256_loadu2_m128(p.add(16), p.add(4)),
+                _mm256_loadu2_m128(p.add(20), p.add(8)),
+            ]
+        }
+    };
+    // Those registers into x, y and z of particles 0..8 (in lane order 0..8).
+    let split = |m: [__m256; 3]| {
+        let xy = _mm256_shuffle_ps::<0b10_01_11_10>(m[1], m[2]);
+        let yz = _mm256_shuffle_ps::<0b01_00_10_01>(m[0], m[1]);
+        [
+            _mm256_shuffle_ps::<0b10_00_11_00>(m[0], xy),
+            _mm256_shuffle_ps::<0b11_01_10_00>(yz, xy),
+            _mm256_shuffle_ps::<0b11_00_11_01>(yz, m[2]),
+        ]
+    };
+    let diff = |a: [__m256; 3], b: [__m256; 3]| {
+        [
+            _mm256_sub_ps(b[0], a[0]),
+            _mm256_sub_ps(b[1], a[1]),
+            _mm256_sub_ps(b[2], a[2]),
+        ]
+    };
+    // SAFETY (the four loads): particles i..i + 8 and j..j + 8 are inside x and v.
+    let d = split(diff(
+        load(unsafe { x.add(3 * i) }),
+        load(unsafe { x.add(3 * j) }),
+    ));
+    let u = split(diff(
+        load(unsafe { v.add(3 * i) }),
+        load(unsafe { v.add(3 * j) }),
+    ));
+    // SAFETY: k, rest and kd are eight f32 each.
+    let (k, rest, kd) = unsafe {
+        (
+            _mm256_loadu_ps(k.as_ptr()),
+            _mm256_loadu_ps(rest.as_ptr()),
+            _mm256_loadu_ps(kd.as_ptr()),
+        )
+    };
+    let (mul, add) = (|a, b| _mm256_mul_ps(a, b), |a, b| _mm256_add_ps(a, b));
+    let len = _mm256_sqrt_ps(add(add(mul(d[0], d[0]), mul(d[1], d[1])), mul(d[2], d[2])));
+    let inv = _mm256_div_ps(_mm256_set1_ps(1.0), len);
+    let n = [mul(d[0], inv), mul(d[1], inv), mul(d[2], inv)];
+    let rate = add(add(mul(n[0], u[0]), mul(n[1], u[1])), mul(n[2], u[2]));
+    let mag = add(mul(k, _mm256_sub_ps(len, rest)), mul(kd, rate));
+    let ok = _mm256_cmp_ps::<_CMP_GT_OQ>(len, _mm256_set1_ps(f32::MIN_POSITIVE));
+    let fx = _mm256_and_ps(mul(n[0], mag), ok);
+    let fy = _mm256_and_ps(mul(n[1], mag), ok);
+    let fz = _mm256_and_ps(mul(n[2], mag), ok);
+    // Back to the loading layout.
+    let xy = _mm256_shuffle_ps::<0b10_00_10_00>(fx, fy);
+    let yz = _mm256_shuffle_ps::<0b11_01_11_01>(fy, fz);
+    let zx = _mm256_shuffle_ps::<0b11_01_10_00>(fz, fx);
+    let r = [
+        _mm256_shuffle_ps::<0b10_00_10_00>(xy, zx),
+        _mm256_shuffle_ps::<0b11_01_10_00>(yz, xy),
+        _mm256_shuffle_ps::<0b11_01_11_01>(zx, yz),
+    ];
+    // SAFETY: out..out + 24 is valid for writes (the caller's contract).
+    unsafe {
+        for (q, o) in [0usize, 4, 8].into_iter().enumerate() {
+            _mm256_storeu2_m128(out.add(o + 12), out.add(o), r[q]);
+        }
+    }
+}
+
+#[cfg(all(test, target_arch = "x86_64"))]
+mod tests {
+    use super::*;
+
+    /// The portable expression (forces::springs::lane), spring by spring.
+    fn reference(x: &[f32], v: &[f32], i: usize, j: usize, k: &[f32; 8]) -> [f32; 24] {
+        let (rest, kd) = (rest(), kd());
+        let mut out = [0.0f32; 24];
+        for q in 0..8 {
+            let (a, b) = (3 * (i + q), 3 * (j + q));
+            let d = [0, 1, 2].map(|e| x[b + e] - x[a + e]);
+            let u = [0, 1, 2].map(|e| v[b + e] - v[a + e]);
+            let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+            let inv = 1.0 / len;
+            let n = d.map(|c| c * inv);
+            let mag = k[q] * (len - rest[q]) + kd[q] * (n[0] * u[0] + n[1] * u[1] + n[2] * u[2]);
+            let fs = if len > f32::MIN_POSITIVE {
+                n.map(|c| c * mag)
+            } else {
+                [0.0; 3]
+            };
+            out[3 * q..3 * q + 3].copy_from_slice(&fs);
+        }
+        out
+    }
+
+    fn rest() -> [f32; 8] {
+        [0.1, 0.2, 0.05, 1.0, 0.0, 0.3, 0.01, 2.0]
+    }
+
+    fn kd() -> [f32; 8] {
+        [0.0, 0.01, 0.5, 0.0, 3.0, 0.02, 0.1, 1.0]
+    }
+
+    #[test]
+    fn the_avx2_block_matches_the_portable_expression_bit_for_bit() {
+        if !std::arch::is_x86_feature_detected!("avx2") {
+            return;
+        }
+        // A cheap deterministic generator of awkward values.
+        let mut s = 0x9e37_79b9_7f4a_7c15u64;
+        let mut r = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            ((s >> 40) as f32 / (1u64 << 24) as f32 - 0.5) * 3.0
+        };
+        let n = 40;
+        let k = [50.0, 20.0, 5.0, 1e4, 0.5, 7.0, 1e-3, 100.0];
+        for (i, j) in [(0, 8), (0, 1), (3, 2), (10, 30), (5, 5), (20, 12)] {
+            let mut x: Vec<f32> = (0..3 * n).map(|_| r()).collect();
+            let v: Vec<f32> = (0..3 * n).map(|_| r()).collect();
+            // Coincident ends (i == j, and one more pair) must give zero, never NaN.
+            x.copy_within(3 * (i + 2)..3 * (i + 3), 3 * (j + 2));
+            let want = reference(&x, &v, i, j, &k);
+            let mut got = [f32::NAN; 24];
+            // SAFETY: AVX2 checked above; i + 8 and j + 8 are at most n; got holds 24.
+            unsafe {
+                spring_block_f32(
+                    x.as_ptr(),
+                    v.as_ptr(),
+                    got.as_mut_ptr(),
+                    i,
+                    j,
+                    &k,
+                    &rest(),
+                    &kd(),
+                );
+            }
+            let bits = |a: &[f32]| a.iter().map(|c| c.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&got), bits(&want), "block ({i}, {j})");
+            assert!(got.iter().all(|c| c.is_finite()));
+        }
+    }
+}
