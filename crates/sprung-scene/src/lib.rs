@@ -227,6 +227,7 @@ mod soft;
 mod soft_parse;
 mod spans;
 mod summary;
+mod tet;
 
 use std::path::Path;
 

@@ -29,10 +29,13 @@ const LATTICE_KEYS: [&str; 14] = [
     "pins",
     "pressure",
 ];
-const MESH_KEYS: [&str; 12] = [
+const MESH_KEYS: [&str; 15] = [
     "type",
     "name",
     "path",
+    "vertices",
+    "triangles",
+    "tetrahedra",
     "scale",
     "offset",
     "particle_mass",
@@ -118,6 +121,62 @@ fn lattice_pins(i: &Item, size: [usize; 3]) -> Res<Vec<usize>> {
         out.push((c as usize * ny + b as usize) * nx + a as usize);
     }
     Ok(out)
+}
+
+/// The vertices, surface triangles and tetrahedra of a `mesh` soft body: from `path` (an OBJ
+/// surface, or a TetGen `.node`/`.ele` pair), or written inline as `vertices` with
+/// `triangles` and/or `tetrahedra`.
+type Geometry = (Vec<[f64; 3]>, Vec<[u32; 3]>, Vec<[u32; 4]>);
+
+fn mesh_geometry(t: &Table, dir: Option<&Path>) -> Res<Geometry> {
+    match (t.opt("path"), t.opt("vertices")) {
+        (Some(_), Some(v)) => Err(v.err(
+            "give either 'path' (a mesh file) or 'vertices' with 'triangles' or 'tetrahedra', not both",
+        )),
+        (Some(path), None) => {
+            for k in ["triangles", "tetrahedra"] {
+                if let Some(i) = t.opt(k) {
+                    return Err(i.err(format!(
+                        "'{k}' goes with 'vertices'; the mesh file that 'path' names has its own"
+                    )));
+                }
+            }
+            if crate::tet::is_tetgen(path.str()?) {
+                let (v, tets) = crate::tet::read(&path, dir)?;
+                Ok((v, Vec::new(), tets))
+            } else {
+                let (v, tris) = crate::obj::read(&path, dir)?;
+                Ok((v, tris, Vec::new()))
+            }
+        }
+        (None, Some(vi)) => {
+            let vertices = vi
+                .array()?
+                .iter()
+                .map(Item::vec3)
+                .collect::<Res<Vec<_>>>()?;
+            if vertices.len() > MAX_PARTICLES {
+                return Err(vi.err(format!("more than {MAX_PARTICLES} vertices")));
+            }
+            let n = vertices.len();
+            let tris = t.or("triangles", Vec::new(), |i| {
+                crate::tet::inline_elements::<3>(i, n, "triangle")
+            })?;
+            let tets = t.or("tetrahedra", Vec::new(), |i| {
+                crate::tet::inline_elements::<4>(i, n, "tetrahedron")
+            })?;
+            if tris.is_empty() && tets.is_empty() {
+                return Err(vi.err(
+                    "the vertices need 'triangles' (a surface) or 'tetrahedra' (a volume) to join them",
+                ));
+            }
+            Ok((vertices, tris, tets))
+        }
+        (None, None) => Err(t.err(format!(
+            "missing key 'path' in {} (an OBJ surface, or a TetGen .node/.ele mesh), or 'vertices' with 'triangles' or 'tetrahedra'",
+            t.name()
+        ))),
+    }
 }
 
 /// Registers a body (table, name, particles, cloth grid) and returns its first particle.
@@ -210,10 +269,9 @@ pub(crate) fn parse(
             if let Some(p) = t.opt("pins") {
                 return Err(p.err("pins are for lattices; pin mesh vertices with [[attachments]]"));
             }
-            let path = t.req("path")?;
             let scale = t.or("scale", 1.0, Item::positive)?;
             let offset = t.or("offset", [0.0; 3], Item::vec3)?;
-            let (mut vertices, triangles) = crate::obj::read(&path, dir)?;
+            let (mut vertices, triangles, tetrahedra) = mesh_geometry(t, dir)?;
             for v in &mut vertices {
                 *v = [0, 1, 2].map(|c| v[c] * scale + offset[c]);
             }
@@ -236,7 +294,7 @@ pub(crate) fn parse(
                 name: body.clone(),
                 vertices,
                 triangles,
-                tetrahedra: Vec::new(),
+                tetrahedra,
                 particle_mass: mass,
                 radius,
                 velocity,

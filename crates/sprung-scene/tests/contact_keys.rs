@@ -10,7 +10,7 @@ use std::path::PathBuf;
 use common::{base, err, has, line_of, parse};
 use sprung_scene::Scene;
 
-const NEW_SCENES: [&str; 8] = [
+const NEW_SCENES: [&str; 9] = [
     "bouncing_ball",
     "cloth_on_sphere",
     "jelly",
@@ -19,6 +19,7 @@ const NEW_SCENES: [&str; 8] = [
     "tearing_cloth",
     "hair",
     "pile",
+    "soft_brick",
 ];
 
 fn scene_path(name: &str) -> PathBuf {
@@ -205,6 +206,67 @@ fn collisions_and_attachments_are_checked() {
             "[[attachments]]\ntype = \"point\"\nbody = \"sail\"\n",
         )),
         &["attachments[0].body: unknown body 'sail'; expected one of: rope, flag"],
+    );
+}
+
+#[test]
+fn tetrahedral_meshes_come_from_tetgen_files_or_the_scene() {
+    // scenes/meshes/brick.{node,ele}: a 6 x 3 x 3 brick of cubes, six tetrahedra each.
+    let s = Scene::from_file(&scene_path("soft_brick")).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(s.particle_count(), 7 * 4 * 4);
+    // Unique edges: the grid's (96 + 84 + 84), one diagonal per square (72 + 72 + 63), one
+    // per cube (54).
+    assert_eq!(s.spring_count(), 264 + 207 + 54);
+    let w = s.build::<f64>().unwrap();
+    // The surface drawn is the boundary: two triangles per outer square.
+    assert_eq!(w.model().triangles.len(), 2 * 2 * (6 * 3 + 6 * 3 + 3 * 3));
+    let x = w.positions();
+    let len = x.iter().map(|p| p.x).fold(f64::MIN, f64::max)
+        - x.iter().map(|p| p.x).fold(f64::MAX, f64::min);
+    assert!((len - 0.6).abs() < 1e-9, "scaled to 0.6 m, found {len}");
+
+    // One tetrahedron written in the scene.
+    let tet = "[[soft_bodies]]\ntype = \"mesh\"\nname = \"t\"\nvertices = [[0, 1, 0], [0.1, 1, 0], [0, 1.1, 0], [0, 1, 0.1]]\ntetrahedra = [[0, 1, 2, 3]]\nparticle_mass = 0.01\nstructural = { stiffness = 100 }\n";
+    let s = parse(&plus(tet)).unwrap();
+    assert_eq!(s.particle_count(), 12 + 4);
+    assert_eq!(s.spring_count(), 1 + 3 + 7 + 6);
+    s.build::<f32>().unwrap().step_n(5).unwrap();
+    has(
+        &err(&plus(&tet.replace("[[0, 1, 2, 3]]", "[[0, 1, 2, 4]]"))),
+        &[
+            "soft_bodies[0].tetrahedra[0][3]: vertex 4 does not exist: there are 4 vertices (0 to 3)",
+        ],
+    );
+    has(
+        &err(&plus(&tet.replace("[[0, 1, 2, 3]]", "[[0, 1, 2]]"))),
+        &["soft_bodies[0].tetrahedra[0]: a tetrahedron has 4 vertex indices, found 3"],
+    );
+    has(
+        &err(&plus(&tet.replace("tetrahedra = [[0, 1, 2, 3]]\n", ""))),
+        &[
+            "soft_bodies[0].vertices: the vertices need 'triangles' (a surface) or 'tetrahedra' (a volume) to join them",
+        ],
+    );
+    has(
+        &err(&plus(
+            &tet.replace("vertices =", "path = \"a.obj\"\nvertices ="),
+        )),
+        &["soft_bodies[0].vertices: give either 'path' (a mesh file) or 'vertices'"],
+    );
+    has(
+        &err(&plus(&tet.replace(
+            "vertices = [[0, 1, 0], [0.1, 1, 0], [0, 1.1, 0], [0, 1, 0.1]]",
+            "path = \"a.obj\"",
+        ))),
+        &["soft_bodies[0].tetrahedra: 'tetrahedra' goes with 'vertices'"],
+    );
+    has(
+        &err(&plus(&tet.replace("vertices = [[0, 1, 0], [0.1, 1, 0], [0, 1.1, 0], [0, 1, 0.1]]\ntetrahedra = [[0, 1, 2, 3]]\n", ""))),
+        &["missing key 'path' in soft_bodies[0] (an OBJ surface, or a TetGen .node/.ele mesh)"],
+    );
+    has(
+        &err(&plus(&tet.replace("vertices = [[0, 1, 0], [0.1, 1, 0], [0, 1.1, 0], [0, 1, 0.1]]\ntetrahedra = [[0, 1, 2, 3]]\n", "path = \"no/such.ele\"\n"))),
+        &["soft_bodies[0].path: cannot read the mesh file no/such.node"],
     );
 }
 

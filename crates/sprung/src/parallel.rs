@@ -194,6 +194,23 @@ where
     }
 }
 
+/// As [`chunks1`], in parallel tasks when `parallel` (the caller's measure of the work, such
+/// as the particle count of the model the elements belong to, against [`threshold`]).
+pub fn chunks1_if<T, F>(parallel: bool, out: &mut [T], chunk: usize, f: F)
+where
+    T: Send,
+    F: Fn(usize, &mut [T]) + Sync + Send,
+{
+    let chunk = chunk.max(1);
+    if parallel {
+        out.par_chunks_mut(chunk)
+            .enumerate()
+            .for_each(|(c, s)| f(c, s));
+    } else {
+        out.chunks_mut(chunk).enumerate().for_each(|(c, s)| f(c, s));
+    }
+}
+
 /// As [`chunks1`] over two arrays of the same length cut alike; returns the smallest index
 /// any call returned.
 pub fn chunks2<A, B, F>(a: &mut [A], b: &mut [B], chunk: usize, f: F) -> Option<usize>

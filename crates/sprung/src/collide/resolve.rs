@@ -86,13 +86,15 @@ impl<R: Real> ContactWork<R> {
     }
 
     /// Finds the touching pairs (no two particles joined by a spring, neither pinned) and
-    /// resolves them `iterations` times in pair order; returns the energy removed (J).
+    /// resolves them `iterations` times in pair order. (The world counts the energy this
+    /// removes from the state before and after: with shock propagation no closed form per
+    /// contact holds.)
     ///
     /// A particle resting on a collider this step (`out[i].hit` before this call) counts as
     /// immovable against one that is not (shock propagation): a stack is pushed up off the
     /// ground instead of its bottom layer being pushed into it, and the impact-speed rule
     /// (`contact_impulse`) then pays for the lift with the upper particle's weight.
-    pub fn resolve_pairs(&mut self, model: &Model<R>, pc: &ParticleCollisions, dt: f64) -> f64 {
+    pub fn resolve_pairs(&mut self, model: &Model<R>, pc: &ParticleCollisions, dt: f64) {
         let grounded: Vec<bool> = self.out.iter().map(|o| o.hit).collect();
         let mut pairs = std::mem::take(&mut self.pairs);
         self.hash
@@ -106,7 +108,6 @@ impl<R: Real> ContactWork<R> {
                 && !linked(model, i as usize, j)
         });
         let inv_dt = 1.0 / dt;
-        let mut lost = 0.0;
         for _ in 0..pc.iterations.max(1) {
             for &[i, j] in &pairs {
                 let (i, j) = (i as usize, j as usize);
@@ -136,26 +137,15 @@ impl<R: Real> ContactWork<R> {
                 self.x[j] = r3::<R>(xj + n * (depth * fj));
                 let (vi, vj) = (d3::<R>(self.v[i]), d3::<R>(self.v[j]));
                 let a_n = (self.acc(j, inv_dt) - self.acc(i, inv_dt)).dot(n);
-                if let Some((dv, per_mass)) = contact_impulse(vj - vi, n, depth, a_n, &pc.material)
-                {
+                if let Some((dv, _)) = contact_impulse(vj - vi, n, depth, a_n, &pc.material) {
                     self.v[i] = r3::<R>(vi - dv * fi);
                     self.v[j] = r3::<R>(vj + dv * fj);
-                    lost += per_mass / (wi + wj);
-                    // Against a grounded particle (held immovable), the other one's kinetic
-                    // energy changes by the relative-frame loss plus the work of the
-                    // grounded one's velocity, m·v_g·Δv, as against a moving wall.
-                    if fi == 0.0 && wj > 0.0 {
-                        lost -= vi.dot(dv) / wj;
-                    } else if fj == 0.0 && wi > 0.0 {
-                        lost -= vj.dot(-dv) / wi;
-                    }
                 }
                 self.out[i].hit = true;
                 self.out[j].hit = true;
             }
         }
         self.pairs = pairs;
-        lost
     }
 
     /// Pushes every moving particle out of the colliders (up to four passes over them, in

@@ -47,7 +47,10 @@ impl<R: Real> SpringForces<R> {
         }
     }
 
-    /// Computes the force of every crossing spring of `plan` into the scratch array.
+    /// Computes the force of every crossing spring of `plan` into the scratch array:
+    /// [`LANES`] at a time, from ends gathered across the whole model, in tasks of
+    /// [`CROSSING_TASK`] springs (in parallel when the model is above the parallel threshold;
+    /// a crossing spring's force is the same whichever task computes it).
     fn crossing_forces(
         &mut self,
         plan: &SpringPlan,
@@ -57,18 +60,16 @@ impl<R: Real> SpringForces<R> {
     ) {
         let list = plan.crossing();
         self.crossing.resize(list.len(), Vec3::<R>::ZERO);
-        parallel::for_each(&mut self.crossing, |k, out| {
-            let s = list[k] as usize;
-            let (a, b) = (sp.a[s] as usize, sp.b[s] as usize);
-            *out = force_between(
-                x[a],
-                x[b],
-                v[a],
-                v[b],
-                sp.stiffness[s],
-                sp.rest_length[s],
-                sp.damping[s],
-            );
+        let big = x.len() >= parallel::threshold();
+        parallel::chunks1_if(big, &mut self.crossing, CROSSING_TASK, |c, out| {
+            let ids = &list[c * CROSSING_TASK..c * CROSSING_TASK + out.len()];
+            #[cfg(target_arch = "x86_64")]
+            if crate::simd::avx2() {
+                // SAFETY: the CPU has AVX2 (checked just now).
+                unsafe { crossing_avx2(sp, ids, x, v, out) };
+                return;
+            }
+            crossing_block(sp, ids, x, v, out);
         });
     }
 
@@ -206,6 +207,70 @@ unsafe fn springs_avx2<R: Real>(
 ) {
     add_internal(sp, plan, c, x, v, f, true);
     add_crossing::<R>(plan.crossing_ends(c), cross, f);
+}
+
+/// Crossing springs per task of [`SpringForces::crossing_forces`].
+const CROSSING_TASK: usize = 2048;
+
+/// The forces of springs `ids` on their `a` ends into `out`, [`LANES`] at a time.
+#[inline(always)]
+fn crossing_block<R: Real>(
+    sp: &Springs<R>,
+    ids: &[u32],
+    x: &[Vec3<R>],
+    v: &[Vec3<R>],
+    out: &mut [Vec3<R>],
+) {
+    let mut t = 0;
+    while t + LANES <= ids.len() {
+        let z = [R::zero(); LANES];
+        let (mut d, mut u) = ([z; 3], [z; 3]);
+        let (mut k, mut l, mut kd) = (z, z, z);
+        for q in 0..LANES {
+            let s = ids[t + q] as usize;
+            let (a, b) = (sp.a[s] as usize, sp.b[s] as usize);
+            let (dd, vv) = ((x[b] - x[a]).to_array(), (v[b] - v[a]).to_array());
+            for e in 0..3 {
+                d[e][q] = dd[e];
+                u[e][q] = vv[e];
+            }
+            (k[q], l[q], kd[q]) = (sp.stiffness[s], sp.rest_length[s], sp.damping[s]);
+        }
+        block_forces(&mut d, &u, &k, &l, &kd);
+        for q in 0..LANES {
+            out[t + q] = Vec3::<R>::new(d[0][q], d[1][q], d[2][q]);
+        }
+        t += LANES;
+    }
+    for t in t..ids.len() {
+        let s = ids[t] as usize;
+        let (a, b) = (sp.a[s] as usize, sp.b[s] as usize);
+        out[t] = force_between(
+            x[a],
+            x[b],
+            v[a],
+            v[b],
+            sp.stiffness[s],
+            sp.rest_length[s],
+            sp.damping[s],
+        );
+    }
+}
+
+/// [`crossing_block`] compiled for AVX2.
+///
+/// # Safety
+/// The CPU must have AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn crossing_avx2<R: Real>(
+    sp: &Springs<R>,
+    ids: &[u32],
+    x: &[Vec3<R>],
+    v: &[Vec3<R>],
+    out: &mut [Vec3<R>],
+) {
+    crossing_block(sp, ids, x, v, out);
 }
 
 /// Springs whose forces are computed together, as arrays the compiler vectorises.

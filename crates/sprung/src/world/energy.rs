@@ -81,6 +81,20 @@ impl<R: Real> World<R> {
         })
     }
 
+    /// The sum of every force's potential energy at positions `x` (velocities `v`), joules.
+    pub(super) fn potential_at(&self, x: &[Vec3<R>], v: &[Vec3<R>]) -> f64 {
+        let ctx = ForceContext {
+            model: &self.model,
+            t: self.state.t,
+            x,
+            v,
+        };
+        self.forces
+            .iter()
+            .filter_map(|f| f.potential_energy(&ctx))
+            .sum()
+    }
+
     /// (dissipation, input) power at the current state, watts.
     pub(super) fn current_rates(&mut self) -> (f64, f64) {
         if let Some(r) = self.energy.rates {

@@ -323,7 +323,19 @@ impl<R: Real> World<R> {
         // again, so that no particle ends the step inside one.
         let (mut dissipated, mut injected) = w.resolve_colliders(&self.model, &placed, dt);
         if let Some(pc) = self.post.particle {
-            dissipated += w.resolve_pairs(&self.model, &pc, dt);
+            // Particle pairs: what they removed is measured, kinetic energy plus every
+            // potential before and after (shock propagation and position projection in a
+            // stack move particles through gravity and springs, which no per-contact estimate
+            // follows). A pass that adds energy, as projection can by a little, has it
+            // counted as injected.
+            let before = self.kinetic_energy_of(&w.v) + self.potential_at(&w.x, &w.v);
+            w.resolve_pairs(&self.model, &pc, dt);
+            let net = before - self.kinetic_energy_of(&w.v) - self.potential_at(&w.x, &w.v);
+            if net >= 0.0 {
+                dissipated += net;
+            } else {
+                injected -= net;
+            }
             let (d, i) = w.resolve_colliders(&self.model, &placed, dt);
             dissipated += d;
             injected += i;
