@@ -158,8 +158,11 @@
 //! jitter = 0.0                           # optional, [0, 0.5): random offset × spacing
 //! pins = ["x_min", [0, 0, 0]]            # optional: faces x_min .. z_max, or [i, j, k]
 //! [[soft_bodies]]
-//! type = "mesh"                          # a surface mesh; its edges become springs
-//! path = "meshes/icosphere.obj"          # OBJ file, relative to the scene file
+//! type = "mesh"                          # a surface or tetrahedral mesh; its edges become springs
+//! path = "meshes/icosphere.obj"          # OBJ surface, relative to the scene file, or a TetGen
+//!                                        # pair "meshes/brick.ele" (reads brick.node with it); OR
+//!                                        # vertices = [[x, y, z], ...] with triangles = [[a, b, c], ...]
+//!                                        # and/or tetrahedra = [[a, b, c, d], ...] (0-based indices)
 //! scale = 0.3                            # optional, > 0;  offset = [0, 1, 0] (m, optional)
 //! particle_mass = 0.01                   # kg per vertex;  radius, velocity optional
 //! structural = { stiffness = 300.0 }     # edge springs

@@ -38,7 +38,7 @@ pub mod model;
 pub mod parallel;
 pub mod plasticity;
 pub mod real;
-mod simd;
+pub mod simd;
 pub mod spring_plan;
 pub mod state;
 pub mod world;

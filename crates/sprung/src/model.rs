@@ -206,7 +206,13 @@ impl<R: Real> Model<R> {
         triangles: Vec<[u32; 3]>,
         bodies: Vec<Body>,
     ) -> Self {
-        let spring_plan = SpringPlan::build(inv_mass.len(), &springs.a, &springs.b);
+        let spring_plan = SpringPlan::build(
+            inv_mass.len(),
+            &springs.a,
+            &springs.b,
+            &springs.stiffness,
+            &springs.damping,
+        );
         Self {
             mass,
             inv_mass,
@@ -233,12 +239,19 @@ impl<R: Real> Model<R> {
         &self.spring_plan
     }
 
-    /// Rebuilds what is derived from the spring end points (the incidence and the spring
-    /// plan): call after adding, removing or reconnecting springs.
+    /// Rebuilds what is derived from the spring end points and parameters (the incidence and
+    /// the spring plan): call after adding, removing or reconnecting springs, or changing
+    /// their stiffness or damping. [`World::new`](crate::World::new) calls it.
     pub fn rebuild_topology(&mut self) {
         self.incidence = std::sync::OnceLock::new();
-        self.spring_plan =
-            SpringPlan::build(self.particle_count(), &self.springs.a, &self.springs.b);
+        let sp = &self.springs;
+        self.spring_plan = SpringPlan::build(
+            self.particle_count(),
+            &sp.a,
+            &sp.b,
+            &sp.stiffness,
+            &sp.damping,
+        );
     }
 
     /// Number of particles.

@@ -12,11 +12,63 @@
 //! expression of `forces::springs::lane`, operation for operation; a test checks it against
 //! the portable loop bit for bit.
 
-/// Whether the CPU has AVX2 (checked once, then cached by the standard library).
-#[cfg(target_arch = "x86_64")]
-#[inline]
-pub(crate) fn avx2() -> bool {
-    std::arch::is_x86_feature_detected!("avx2")
+/// How wide the hot loops run: chosen once per process from what the CPU has (the widest),
+/// or from the environment variable `SPRUNG_SIMD` (`portable`, `avx2` or `avx512`, never
+/// wider than the CPU allows), which measurements and tests use. Every level gives the same
+/// bits.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Level {
+    /// Plain Rust, as the build targets it.
+    Portable,
+    /// Compiled for AVX2, with the eight-spring f32 kernel.
+    Avx2,
+    /// Compiled for AVX-512F, with the sixteen-spring f32 kernel.
+    Avx512,
+}
+
+impl Level {
+    /// The widest level this CPU runs.
+    #[must_use]
+    pub fn available() -> Level {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx512f")
+                && std::arch::is_x86_feature_detected!("avx2")
+            {
+                return Level::Avx512;
+            }
+            if std::arch::is_x86_feature_detected!("avx2") {
+                return Level::Avx2;
+            }
+        }
+        Level::Portable
+    }
+
+    /// Its name, as `SPRUNG_SIMD` spells it.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Level::Portable => "portable",
+            Level::Avx2 => "avx2",
+            Level::Avx512 => "avx512",
+        }
+    }
+}
+
+/// The level in use (see [`Level`]); read once.
+#[must_use]
+pub fn level() -> Level {
+    static L: std::sync::OnceLock<Level> = std::sync::OnceLock::new();
+    *L.get_or_init(|| {
+        let best = Level::available();
+        let asked = match std::env::var("SPRUNG_SIMD").ok().as_deref().map(str::trim) {
+            Some("portable") => Level::Portable,
+            Some("avx2") => Level::Avx2,
+            Some("avx512") => Level::Avx512,
+            _ => best,
+        };
+        asked.min(best)
+    })
 }
 
 /// Writes the forces of the eight springs `(i + q, j + q)`, q < 8, on their `a` ends to
@@ -115,6 +167,145 @@ pub(crate) unsafe fn spring_block_f32(
     }
 }
 
+/// Index vectors of [`spring_block16_f32`]: for component `c`, `SPLIT[c][0]` gathers what
+/// registers 0 and 1 hold of x/y/z (`3q + c < 32`) and `SPLIT[c][1]` then takes the rest
+/// from register 2.
+const fn split_indices() -> [[[i32; 16]; 2]; 3] {
+    let mut out = [[[0i32; 16]; 2]; 3];
+    let mut c = 0;
+    while c < 3 {
+        let mut q = 0;
+        while q < 16 {
+            let g = 3 * q + c;
+            if g < 32 {
+                out[c][0][q] = g as i32;
+                out[c][1][q] = q as i32;
+            } else {
+                out[c][1][q] = (16 + g - 32) as i32;
+            }
+            q += 1;
+        }
+        c += 1;
+    }
+    out
+}
+
+/// Index vectors that put x, y and z of sixteen vectors back as three registers of
+/// consecutive components: `MERGE[k][0]` takes from x and y, `MERGE[k][1]` then from z.
+const fn merge_indices() -> [[[i32; 16]; 2]; 3] {
+    let mut out = [[[0i32; 16]; 2]; 3];
+    let mut k = 0;
+    while k < 3 {
+        let mut p = 0;
+        while p < 16 {
+            let g = 16 * k + p;
+            let (s, c) = (g / 3, g % 3);
+            match c {
+                0 => {
+                    out[k][0][p] = s as i32;
+                    out[k][1][p] = p as i32;
+                }
+                1 => {
+                    out[k][0][p] = (16 + s) as i32;
+                    out[k][1][p] = p as i32;
+                }
+                _ => out[k][1][p] = (16 + s) as i32,
+            }
+            p += 1;
+        }
+        k += 1;
+    }
+    out
+}
+
+const SPLIT: [[[i32; 16]; 2]; 3] = split_indices();
+const MERGE: [[[i32; 16]; 2]; 3] = merge_indices();
+
+/// As [`spring_block_f32`] for the sixteen springs `(i + q, j + q)`, q < 16, writing
+/// `out[3q..3q + 3]`: each particle range is three 512-bit loads, split into x, y and z by
+/// two permutes per component.
+///
+/// # Safety
+/// The CPU must have AVX-512F; particles `i..i + 16` and `j..j + 16` must lie inside the two
+/// slices, and `out` must be valid for 48 writes.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+#[inline]
+#[allow(clippy::too_many_arguments)]
+pub(crate) unsafe fn spring_block16_f32(
+    x: *const f32,
+    v: *const f32,
+    out: *mut f32,
+    i: usize,
+    j: usize,
+    k: &[f32; 16],
+    rest: &[f32; 16],
+    kd: &[f32; 16],
+) {
+    use std::arch::x86_64::*;
+    let idx = |a: &[i32; 16]| {
+        // SAFETY: sixteen i32.
+        unsafe { _mm512_loadu_si512(a.as_ptr().cast()) }
+    };
+    let load = |p: *const f32| {
+        // SAFETY: p..p + 48 lies in the slice (the caller's contract).
+        unsafe {
+            [
+                _mm512_loadu_ps(p),
+                _mm512_loadu_ps(p.add(16)),
+                _mm512_loadu_ps(p.add(32)),
+            ]
+        }
+    };
+    let diff = |a: [__m512; 3], b: [__m512; 3]| {
+        [
+            _mm512_sub_ps(b[0], a[0]),
+            _mm512_sub_ps(b[1], a[1]),
+            _mm512_sub_ps(b[2], a[2]),
+        ]
+    };
+    let part = |m: &[__m512; 3], c: usize| {
+        let t = _mm512_permutex2var_ps(m[0], idx(&SPLIT[c][0]), m[1]);
+        _mm512_permutex2var_ps(t, idx(&SPLIT[c][1]), m[2])
+    };
+    let split = |m: [__m512; 3]| [part(&m, 0), part(&m, 1), part(&m, 2)];
+    // SAFETY (the four loads): particles i..i + 16 and j..j + 16 are inside x and v.
+    let d = split(diff(
+        load(unsafe { x.add(3 * i) }),
+        load(unsafe { x.add(3 * j) }),
+    ));
+    let u = split(diff(
+        load(unsafe { v.add(3 * i) }),
+        load(unsafe { v.add(3 * j) }),
+    ));
+    // SAFETY: k, rest and kd are sixteen f32 each.
+    let (k, rest, kd) = unsafe {
+        (
+            _mm512_loadu_ps(k.as_ptr()),
+            _mm512_loadu_ps(rest.as_ptr()),
+            _mm512_loadu_ps(kd.as_ptr()),
+        )
+    };
+    let (mul, add) = (|a, b| _mm512_mul_ps(a, b), |a, b| _mm512_add_ps(a, b));
+    let len = _mm512_sqrt_ps(add(add(mul(d[0], d[0]), mul(d[1], d[1])), mul(d[2], d[2])));
+    let inv = _mm512_div_ps(_mm512_set1_ps(1.0), len);
+    let n = [mul(d[0], inv), mul(d[1], inv), mul(d[2], inv)];
+    let rate = add(add(mul(n[0], u[0]), mul(n[1], u[1])), mul(n[2], u[2]));
+    let mag = add(mul(k, _mm512_sub_ps(len, rest)), mul(kd, rate));
+    let ok = _mm512_cmp_ps_mask::<_CMP_GT_OQ>(len, _mm512_set1_ps(f32::MIN_POSITIVE));
+    let f = [
+        _mm512_maskz_mul_ps(ok, n[0], mag),
+        _mm512_maskz_mul_ps(ok, n[1], mag),
+        _mm512_maskz_mul_ps(ok, n[2], mag),
+    ];
+    for (q, m) in MERGE.iter().enumerate() {
+        let t = _mm512_permutex2var_ps(f[0], idx(&m[0]), f[1]);
+        let r = _mm512_permutex2var_ps(t, idx(&m[1]), f[2]);
+        // SAFETY: out..out + 48 is valid for writes (the caller's contract).
+        unsafe { _mm512_storeu_ps(out.add(16 * q), r) };
+    }
+}
+
 #[cfg(all(test, target_arch = "x86_64"))]
 mod tests {
     use super::*;
@@ -139,6 +330,66 @@ mod tests {
             out[3 * q..3 * q + 3].copy_from_slice(&fs);
         }
         out
+    }
+
+    #[test]
+    fn the_avx512_block_matches_the_portable_expression_bit_for_bit() {
+        if !std::arch::is_x86_feature_detected!("avx512f") {
+            return;
+        }
+        let mut s = 0x1234_5678_9abc_def1u64;
+        let mut r = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            ((s >> 40) as f32 / (1u64 << 24) as f32 - 0.5) * 3.0
+        };
+        let n = 60;
+        let k: [f32; 16] = std::array::from_fn(|q| 1.0 + 7.0 * q as f32);
+        let rest: [f32; 16] = std::array::from_fn(|q| 0.05 * q as f32);
+        let kd: [f32; 16] = std::array::from_fn(|q| 0.01 * (q % 5) as f32);
+        for (i, j) in [(0, 16), (0, 1), (5, 3), (20, 40), (7, 7), (30, 2)] {
+            let mut x: Vec<f32> = (0..3 * n).map(|_| r()).collect();
+            let v: Vec<f32> = (0..3 * n).map(|_| r()).collect();
+            x.copy_within(3 * (i + 4)..3 * (i + 5), 3 * (j + 4));
+            let mut got = [f32::NAN; 48];
+            // SAFETY: AVX-512F checked above; i + 16 and j + 16 are at most n; got holds 48.
+            unsafe {
+                spring_block16_f32(
+                    x.as_ptr(),
+                    v.as_ptr(),
+                    got.as_mut_ptr(),
+                    i,
+                    j,
+                    &k,
+                    &rest,
+                    &kd,
+                );
+            }
+            // The reference, spring by spring, as in the eight-wide test.
+            for q in 0..16 {
+                let (a, b) = (3 * (i + q), 3 * (j + q));
+                let d = [0, 1, 2].map(|e| x[b + e] - x[a + e]);
+                let u = [0, 1, 2].map(|e| v[b + e] - v[a + e]);
+                let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+                let inv = 1.0 / len;
+                let nn = d.map(|c| c * inv);
+                let mag =
+                    k[q] * (len - rest[q]) + kd[q] * (nn[0] * u[0] + nn[1] * u[1] + nn[2] * u[2]);
+                let want = if len > f32::MIN_POSITIVE {
+                    nn.map(|c| c * mag)
+                } else {
+                    [0.0; 3]
+                };
+                for e in 0..3 {
+                    assert_eq!(
+                        got[3 * q + e].to_bits(),
+                        want[e].to_bits(),
+                        "block ({i}, {j}) spring {q}"
+                    );
+                }
+            }
+        }
     }
 
     fn rest() -> [f32; 8] {

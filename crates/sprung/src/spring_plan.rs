@@ -38,6 +38,9 @@ pub enum PlanItem {
         a: u16,
         /// Its `b` end within the chunk.
         b: u16,
+        /// Whether every spring of it has the first one's stiffness and damping (bit for
+        /// bit): the sum then reads those two once, and only the rest lengths per spring.
+        uniform: bool,
     },
     /// Springs `first..first + len`, whose ends are the next `len` of
     /// [`SpringPlan::local_ends`].
@@ -81,7 +84,9 @@ struct ChunkItems {
 }
 
 impl ChunkItems {
-    fn push(&mut self, s: u32, i: u16, j: u16) {
+    /// Adds internal spring `s` joining `i` and `j`; `same[s]`: whether springs s and s + 1
+    /// have the same parameters.
+    fn push(&mut self, s: u32, i: u16, j: u16, same: &[bool]) {
         if let Some((first, len, a, b)) = &mut self.open {
             let q = *len;
             if *first + q == s
@@ -92,17 +97,25 @@ impl ChunkItems {
                 return;
             }
         }
-        self.close();
+        self.close(same);
         self.open = Some((s, 1, i, j));
     }
 
     /// Ends the open candidate: a segment if long enough, else gathered springs.
-    fn close(&mut self) {
+    fn close(&mut self, same: &[bool]) {
         let Some((first, len, a, b)) = self.open.take() else {
             return;
         };
         if len as usize >= MIN_SEGMENT {
-            self.items.push(PlanItem::Segment { first, len, a, b });
+            let r = first as usize..(first + len - 1) as usize;
+            let uniform = same.get(r).is_some_and(|s| s.iter().all(|&q| q));
+            self.items.push(PlanItem::Segment {
+                first,
+                len,
+                a,
+                b,
+                uniform,
+            });
             return;
         }
         for q in 0..len {
@@ -117,11 +130,25 @@ impl ChunkItems {
 }
 
 impl SpringPlan {
-    /// The plan of `particles` particles joined by springs `a[s]`–`b[s]`.
+    /// The plan of `particles` particles joined by springs `a[s]`–`b[s]` of stiffness
+    /// `k[s]` and damping `kd[s]` (which say which segments are uniform).
     #[must_use]
-    pub fn build(particles: usize, a: &[u32], b: &[u32]) -> Self {
+    pub fn build<R: bytemuck::Pod>(
+        particles: usize,
+        a: &[u32],
+        b: &[u32],
+        k: &[R],
+        kd: &[R],
+    ) -> Self {
         let chunks = particles.div_ceil(PLAN_CHUNK);
         const { assert!(PLAN_CHUNK <= 1 << 16, "local indices are u16") };
+        fn bits<R: bytemuck::Pod>(p: &R) -> &[u8] {
+            bytemuck::bytes_of(p)
+        }
+        let known = k.len() == a.len() && kd.len() == a.len();
+        let same: Vec<bool> = (0..a.len().saturating_sub(1))
+            .map(|s| known && bits(&k[s]) == bits(&k[s + 1]) && bits(&kd[s]) == bits(&kd[s + 1]))
+            .collect();
         let mut per: Vec<ChunkItems> = (0..chunks).map(|_| ChunkItems::default()).collect();
         let mut cross: Vec<Vec<[u32; 2]>> = vec![Vec::new(); chunks];
         let mut crossing = Vec::new();
@@ -130,7 +157,7 @@ impl SpringPlan {
             let s = s as u32;
             if ci == cj {
                 let base = (ci * PLAN_CHUNK) as u32;
-                per[ci].push(s, (i - base) as u16, (j - base) as u16);
+                per[ci].push(s, (i - base) as u16, (j - base) as u16, &same);
             } else {
                 let k = crossing.len() as u32;
                 crossing.push(s);
@@ -144,7 +171,7 @@ impl SpringPlan {
         item_start.push(0u32);
         local_start.push(0u32);
         for mut c in per {
-            c.close();
+            c.close(&same);
             items.extend_from_slice(&c.items);
             local.extend_from_slice(&c.local);
             item_start.push(items.len() as u32);
@@ -257,6 +284,7 @@ mod tests {
                         len,
                         a: i,
                         b: j,
+                        ..
                     } => {
                         assert!(len as usize >= MIN_SEGMENT);
                         for q in 0..len as usize {
@@ -307,7 +335,7 @@ mod tests {
         let mut b: Vec<u32> = (1..n as u32).collect();
         a.extend([5, n as u32 - 1, 7]);
         b.extend([3, 0, 7 + PLAN_CHUNK as u32]);
-        let plan = SpringPlan::build(n, &a, &b);
+        let plan = SpringPlan::build::<f32>(n, &a, &b, &[], &[]);
         assert_eq!(plan.chunks(), 3);
         check_cover(&plan, &a, &b);
         // The chain inside chunk 0 is one segment, then spring 5–3 is gathered.
@@ -318,7 +346,8 @@ mod tests {
                     first: 0,
                     len: PLAN_CHUNK as u32 - 1,
                     a: 0,
-                    b: 1
+                    b: 1,
+                    uniform: false
                 },
                 PlanItem::Gather {
                     first: n as u32 - 1,
@@ -349,7 +378,8 @@ mod tests {
             a.push(q);
             b.push(200 + q);
         }
-        let plan = SpringPlan::build(n as usize, &a, &b);
+        let k = vec![1.0f32; a.len()];
+        let plan = SpringPlan::build(n as usize, &a, &b, &k, &k);
         check_cover(&plan, &a, &b);
         let m = 3 * (n as usize - 20);
         assert_eq!(
@@ -363,7 +393,8 @@ mod tests {
                     first: m as u32 + 7,
                     len: 8,
                     a: 0,
-                    b: 200
+                    b: 200,
+                    uniform: true
                 }
             ]
         );

@@ -84,6 +84,10 @@ impl<R: Real> World<R> {
                 ),
             ));
         }
+        // The plan is derived from the springs, which a user may have changed since the
+        // model was made.
+        let mut model = model;
+        model.rebuild_topology();
         let mut w = Self {
             model,
             state,

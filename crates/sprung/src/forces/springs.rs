@@ -17,9 +17,11 @@
 use std::sync::Mutex;
 
 use super::{Force, ForceContext};
+use crate::integrators::FusedUpdate;
 use crate::model::{Model, Springs};
 use crate::parallel;
 use crate::real::{Real, Vec3, Vector3};
+use crate::simd::{Level, level};
 use crate::spring_plan::{PLAN_CHUNK, PlanItem, SpringPlan};
 
 /// The springs of the model, as a force.
@@ -64,36 +66,33 @@ impl<R: Real> SpringForces<R> {
         parallel::chunks1_if(big, &mut self.crossing, CROSSING_TASK, |c, out| {
             let ids = &list[c * CROSSING_TASK..c * CROSSING_TASK + out.len()];
             #[cfg(target_arch = "x86_64")]
-            if crate::simd::avx2() {
-                // SAFETY: the CPU has AVX2 (checked just now).
-                unsafe { crossing_avx2(sp, ids, x, v, out) };
-                return;
+            match level() {
+                // SAFETY: the CPU has AVX-512F and AVX2 (the level says so).
+                Level::Avx512 => return unsafe { crossing_avx512(sp, ids, x, v, out) },
+                // SAFETY: the CPU has AVX2 (the level says so).
+                Level::Avx2 => return unsafe { crossing_avx2(sp, ids, x, v, out) },
+                Level::Portable => {}
             }
-            crossing_block(sp, ids, x, v, out);
+            crossing_block(sp, ids, x, v, out, Level::Portable);
         });
     }
 
     /// One pass over the particles, chunk by chunk: each particle's acceleration
     /// a_i = w_i·(base_i + Σ springs) + g (exactly zero for a pinned particle), with the spring
     /// sum taken in the same order as [`Force::accumulate`], is handed, a chunk of particles
-    /// at a time, to `update(x, v, a)`, which updates the chunk's `x` and `v` from `a` and
-    /// returns the first particle of the chunk (counted from the chunk's start) whose new
-    /// position or velocity is not finite.
+    /// at a time, to `update`, which updates the chunk's `x` and `v` from them.
     /// `base`, when given, holds the other forces on each particle (newtons) and is used as
     /// scratch. Every spring force is computed from the positions and velocities at the start
     /// of the call. Returns the first particle whose update was not finite.
-    pub fn fused_update<F>(
+    pub fn fused_update(
         &mut self,
         model: &Model<R>,
         x: &mut [Vec3<R>],
         v: &mut [Vec3<R>],
         base: Option<&mut [Vec3<R>]>,
         g: Vec3<R>,
-        update: F,
-    ) -> Option<usize>
-    where
-        F: Fn(&mut [Vec3<R>], &mut [Vec3<R>], &[Vec3<R>]) -> Option<usize> + Sync + Send,
-    {
+        update: FusedUpdate<R>,
+    ) -> Option<usize> {
         let plan = model.spring_plan();
         let sp = &model.springs;
         self.crossing_forces(plan, sp, x, v);
@@ -109,15 +108,18 @@ impl<R: Real> SpringForces<R> {
             cross,
             w,
             g,
-            update: &update,
+            update,
         };
         let chunk_pass = |c: usize, xc: &mut [Vec3<R>], vc: &mut [Vec3<R>], acc: &mut [Vec3<R>]| {
             #[cfg(target_arch = "x86_64")]
-            if crate::simd::avx2() {
-                // SAFETY: the CPU has AVX2 (checked just now).
-                return unsafe { pass.chunk_avx2(c, xc, vc, acc) };
+            match level() {
+                // SAFETY: the CPU has AVX-512F and AVX2 (the level says so).
+                Level::Avx512 => return unsafe { pass.chunk_avx512(c, xc, vc, acc) },
+                // SAFETY: the CPU has AVX2 (the level says so).
+                Level::Avx2 => return unsafe { pass.chunk_avx2(c, xc, vc, acc) },
+                Level::Portable => {}
             }
-            pass.chunk(c, xc, vc, acc, false)
+            pass.chunk(c, xc, vc, acc, Level::Portable)
         };
         match base {
             Some(base) => parallel::chunks3(x, v, base, PLAN_CHUNK, |c, xc, vc, bc| {
@@ -135,19 +137,16 @@ impl<R: Real> SpringForces<R> {
 }
 
 /// What each chunk of [`SpringForces::fused_update`] reads.
-struct FusedPass<'a, R: Real, F> {
+struct FusedPass<'a, R: Real> {
     sp: &'a Springs<R>,
     plan: &'a SpringPlan,
     cross: &'a [Vec3<R>],
     w: &'a [R],
     g: Vec3<R>,
-    update: &'a F,
+    update: FusedUpdate<R>,
 }
 
-impl<R: Real, F> FusedPass<'_, R, F>
-where
-    F: Fn(&mut [Vec3<R>], &mut [Vec3<R>], &[Vec3<R>]) -> Option<usize>,
-{
+impl<R: Real> FusedPass<'_, R> {
     /// Chunk `c`: its spring sums into `acc` (which holds the other forces), accelerations,
     /// then the integrator's update. Returns the first particle that is not finite.
     #[inline(always)]
@@ -157,10 +156,10 @@ where
         xc: &mut [Vec3<R>],
         vc: &mut [Vec3<R>],
         acc: &mut [Vec3<R>],
-        avx2: bool,
+        level: Level,
     ) -> Option<usize> {
         let start = c * PLAN_CHUNK;
-        add_internal(self.sp, self.plan, c, xc, vc, acc, avx2);
+        add_internal(self.sp, self.plan, c, xc, vc, acc, level);
         add_crossing::<R>(self.plan.crossing_ends(c), self.cross, acc);
         let g = self.g;
         for (ai, &wi) in acc.iter_mut().zip(&self.w[start..start + xc.len()]) {
@@ -170,7 +169,7 @@ where
                 *ai * wi + g
             };
         }
-        (self.update)(xc, vc, acc).map(|k| start + k)
+        self.update.apply(xc, vc, acc).map(|k| start + k)
     }
 
     /// [`chunk`](Self::chunk) compiled for AVX2.
@@ -186,7 +185,23 @@ where
         vc: &mut [Vec3<R>],
         acc: &mut [Vec3<R>],
     ) -> Option<usize> {
-        self.chunk(c, xc, vc, acc, true)
+        self.chunk(c, xc, vc, acc, Level::Avx2)
+    }
+
+    /// [`chunk`](Self::chunk) compiled for AVX-512F.
+    ///
+    /// # Safety
+    /// The CPU must have AVX-512F and AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,avx512f")]
+    unsafe fn chunk_avx512(
+        &self,
+        c: usize,
+        xc: &mut [Vec3<R>],
+        vc: &mut [Vec3<R>],
+        acc: &mut [Vec3<R>],
+    ) -> Option<usize> {
+        self.chunk(c, xc, vc, acc, Level::Avx512)
     }
 }
 
@@ -205,14 +220,35 @@ unsafe fn springs_avx2<R: Real>(
     f: &mut [Vec3<R>],
     cross: &[Vec3<R>],
 ) {
-    add_internal(sp, plan, c, x, v, f, true);
+    add_internal(sp, plan, c, x, v, f, Level::Avx2);
+    add_crossing::<R>(plan.crossing_ends(c), cross, f);
+}
+
+/// Chunk `c`'s spring sums (internal, then crossing) into `f`, compiled for AVX-512F.
+///
+/// # Safety
+/// The CPU must have AVX-512F and AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,avx512f")]
+unsafe fn springs_avx512<R: Real>(
+    sp: &Springs<R>,
+    plan: &SpringPlan,
+    c: usize,
+    x: &[Vec3<R>],
+    v: &[Vec3<R>],
+    f: &mut [Vec3<R>],
+    cross: &[Vec3<R>],
+) {
+    add_internal(sp, plan, c, x, v, f, Level::Avx512);
     add_crossing::<R>(plan.crossing_ends(c), cross, f);
 }
 
 /// Crossing springs per task of [`SpringForces::crossing_forces`].
 const CROSSING_TASK: usize = 2048;
 
-/// The forces of springs `ids` on their `a` ends into `out`, [`LANES`] at a time.
+/// The forces of springs `ids` on their `a` ends into `out`, [`LANES`] at a time; under
+/// AVX-512 in f32, sixteen consecutive springs with consecutive ends (a grid's springs across
+/// a chunk boundary) go through the contiguous kernel instead.
 #[inline(always)]
 fn crossing_block<R: Real>(
     sp: &Springs<R>,
@@ -220,9 +256,51 @@ fn crossing_block<R: Real>(
     x: &[Vec3<R>],
     v: &[Vec3<R>],
     out: &mut [Vec3<R>],
+    level: Level,
 ) {
+    let _ = level;
     let mut t = 0;
     while t + LANES <= ids.len() {
+        #[cfg(target_arch = "x86_64")]
+        if level == Level::Avx512
+            && std::any::TypeId::of::<R>() == std::any::TypeId::of::<f32>()
+            && t + 16 <= ids.len()
+        {
+            let s0 = ids[t] as usize;
+            let (a0, b0) = (sp.a[s0] as usize, sp.b[s0] as usize);
+            let run = s0 + 16 <= sp.len()
+                && (1..16).all(|q| {
+                    ids[t + q] as usize == s0 + q
+                        && sp.a[s0 + q] as usize == a0 + q
+                        && sp.b[s0 + q] as usize == b0 + q
+                });
+            if run {
+                let p16 = |p: &[R]| -> [f32; 16] {
+                    let p: &[R; 16] = p.try_into().expect("16 springs");
+                    bytemuck::cast(*p)
+                };
+                let r = s0..s0 + 16;
+                let (xs, vs): (&[R], &[R]) = (bytemuck::cast_slice(x), bytemuck::cast_slice(v));
+                let os: &mut [R] = bytemuck::cast_slice_mut(&mut out[t..t + 16]);
+                // SAFETY: the CPU has AVX-512F (`level`); R is f32; particles a0..a0 + 16 and
+                // b0..b0 + 16 are spring ends, so inside x and v (the model's particles); os
+                // holds 48 components.
+                unsafe {
+                    crate::simd::spring_block16_f32(
+                        xs.as_ptr().cast(),
+                        vs.as_ptr().cast(),
+                        os.as_mut_ptr().cast(),
+                        a0,
+                        b0,
+                        &p16(&sp.stiffness[r.clone()]),
+                        &p16(&sp.rest_length[r.clone()]),
+                        &p16(&sp.damping[r]),
+                    );
+                }
+                t += 16;
+                continue;
+            }
+        }
         let z = [R::zero(); LANES];
         let (mut d, mut u) = ([z; 3], [z; 3]);
         let (mut k, mut l, mut kd) = (z, z, z);
@@ -270,7 +348,23 @@ unsafe fn crossing_avx2<R: Real>(
     v: &[Vec3<R>],
     out: &mut [Vec3<R>],
 ) {
-    crossing_block(sp, ids, x, v, out);
+    crossing_block(sp, ids, x, v, out, Level::Avx2);
+}
+
+/// [`crossing_block`] compiled for AVX-512F.
+///
+/// # Safety
+/// The CPU must have AVX-512F and AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,avx512f")]
+unsafe fn crossing_avx512<R: Real>(
+    sp: &Springs<R>,
+    ids: &[u32],
+    x: &[Vec3<R>],
+    v: &[Vec3<R>],
+    out: &mut [Vec3<R>],
+) {
+    crossing_block(sp, ids, x, v, out, Level::Avx512);
 }
 
 /// Springs whose forces are computed together, as arrays the compiler vectorises.
@@ -351,8 +445,8 @@ fn block_forces<R: Real>(
 const SEGMENT_BATCH: usize = 256;
 
 /// Adds the forces of chunk `c`'s internal springs to `f`, item by item in the plan's order;
-/// `x`, `v` and `f` are the chunk's slices. `avx2`: whether the CPU has AVX2 (as
-/// [`simd::avx2`](crate::simd) reports) and this code is compiled for it.
+/// `x`, `v` and `f` are the chunk's slices. `level`: what the CPU has and this code is
+/// compiled for ([`simd::level`](crate::simd::level)).
 #[inline(always)]
 fn add_internal<R: Real>(
     sp: &Springs<R>,
@@ -361,7 +455,7 @@ fn add_internal<R: Real>(
     x: &[Vec3<R>],
     v: &[Vec3<R>],
     f: &mut [Vec3<R>],
-    avx2: bool,
+    level: Level,
 ) {
     let len = plan.chunk_len(c);
     assert!(
@@ -372,9 +466,16 @@ fn add_internal<R: Real>(
     let mut buf = [R::zero(); 3 * SEGMENT_BATCH];
     for item in plan.items(c) {
         match *item {
-            PlanItem::Segment { first, len, a, b } => {
+            PlanItem::Segment {
+                first,
+                len,
+                a,
+                b,
+                uniform,
+            } => {
                 let r = first as usize..(first + len) as usize;
-                add_segment(sp, r, a.into(), b.into(), x, v, f, &mut buf, avx2);
+                let seg = (r, a.into(), b.into(), uniform);
+                add_segment(sp, seg, x, v, f, &mut buf, level);
             }
             PlanItem::Gather { first, len } => {
                 let (ij, rest) = ends.split_at(len as usize);
@@ -391,21 +492,27 @@ fn add_internal<R: Real>(
 /// [`simd::spring_block_f32`](crate::simd), which gives the same bits), then added to the
 /// `a` ends and subtracted from the `b` ends, each as one contiguous pass. (Adding each
 /// block at once would read ends that the block before has just written, when `b` is close
-/// to `a`, and wait on it.)
+/// to `a`, and wait on it.) `uniform`: every spring has the first one's stiffness and damping.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn add_segment<R: Real>(
     sp: &Springs<R>,
-    springs: std::ops::Range<usize>,
-    a: usize,
-    b: usize,
+    (springs, a, b, uniform): (std::ops::Range<usize>, usize, usize, bool),
     x: &[Vec3<R>],
     v: &[Vec3<R>],
     f: &mut [Vec3<R>],
     buf: &mut [R; 3 * SEGMENT_BATCH],
-    avx2: bool,
+    level: Level,
 ) {
-    let _ = avx2;
+    let _ = level;
+    // A uniform segment's stiffness and damping, repeated: read once from the model, so
+    // that only the rest lengths stream in per spring.
+    let (mut ku, mut du) = ([R::zero(); SEGMENT_BATCH], [R::zero(); SEGMENT_BATCH]);
+    if uniform {
+        ku.fill(sp.stiffness[springs.start]);
+        du.fill(sp.damping[springs.start]);
+    }
+    let f32s = std::any::TypeId::of::<R>() == std::any::TypeId::of::<f32>();
     let n = springs.len();
     assert!(
         a + n <= x.len() && b + n <= x.len(),
@@ -416,65 +523,37 @@ fn add_segment<R: Real>(
     while s0 < n {
         let m = (n - s0).min(SEGMENT_BATCH);
         let r = springs.start + s0..springs.start + s0 + m;
-        let (k, l, kd) = (
-            &sp.stiffness[r.clone()],
-            &sp.rest_length[r.clone()],
-            &sp.damping[r],
-        );
+        let l = &sp.rest_length[r.clone()];
+        let (k, kd) = if uniform {
+            (&ku[..m], &du[..m])
+        } else {
+            (&sp.stiffness[r.clone()], &sp.damping[r])
+        };
         let (ia, ib) = (a + s0, b + s0);
+        let ends = (xs, vs, ia, ib);
+        // Blocks of sixteen (AVX-512, f32), then eight; a last partial block is computed
+        // ending at m, again over springs already done, which gives them the same values.
         let mut q = 0;
-        while q + LANES <= m {
-            let kk: &[R; LANES] = k[q..q + LANES].try_into().expect("LANES springs");
-            let ll: &[R; LANES] = l[q..q + LANES].try_into().expect("LANES springs");
-            let dd: &[R; LANES] = kd[q..q + LANES].try_into().expect("LANES springs");
-            #[cfg(target_arch = "x86_64")]
-            if avx2 && std::any::TypeId::of::<R>() == std::any::TypeId::of::<f32>() {
-                let as32 = |p: &[R; LANES]| -> [f32; LANES] { bytemuck::cast(*p) };
-                // SAFETY: the CPU has AVX2 (`avx2`); R is f32, so the slices hold f32
-                // components; particles ia + q..ia + q + LANES and ib + q..ib + q + LANES are
-                // inside x and v (asserted above: q + LANES <= m <= n); buf holds
-                // 3·SEGMENT_BATCH >= 3(q + LANES) components.
-                unsafe {
-                    crate::simd::spring_block_f32(
-                        xs.as_ptr().cast(),
-                        vs.as_ptr().cast(),
-                        buf.as_mut_ptr().add(3 * q).cast(),
-                        ia + q,
-                        ib + q,
-                        &as32(kk),
-                        &as32(ll),
-                        &as32(dd),
-                    );
-                }
+        #[cfg(target_arch = "x86_64")]
+        if level == Level::Avx512 && f32s && m >= 16 {
+            while q + 16 <= m {
+                block16(ends, (k, l, kd), q, buf);
+                q += 16;
+            }
+            if q < m {
+                block16(ends, (k, l, kd), m - 16, buf);
+                q = m;
+            }
+        }
+        if m >= LANES {
+            while q + LANES <= m {
+                block8(ends, (k, l, kd), q, buf, level);
                 q += LANES;
-                continue;
             }
-            let comps = |s: &[R], p: usize| -> [R; 3 * LANES] {
-                s[3 * p..3 * (p + LANES)]
-                    .try_into()
-                    .expect("LANES particles")
-            };
-            let (xa, xb, va, vb) = (
-                comps(xs, ia + q),
-                comps(xs, ib + q),
-                comps(vs, ia + q),
-                comps(vs, ib + q),
-            );
-            let z = [R::zero(); LANES];
-            let (mut d, mut u) = ([z; 3], [z; 3]);
-            for p in 0..LANES {
-                for e in 0..3 {
-                    d[e][p] = xb[3 * p + e] - xa[3 * p + e];
-                    u[e][p] = vb[3 * p + e] - va[3 * p + e];
-                }
+            if q < m {
+                block8(ends, (k, l, kd), m - LANES, buf, level);
+                q = m;
             }
-            block_forces(&mut d, &u, kk, ll, dd);
-            for p in 0..LANES {
-                for e in 0..3 {
-                    buf[3 * (q + p) + e] = d[e][p];
-                }
-            }
-            q += LANES;
         }
         for q in q..m {
             let (pa, pb) = (3 * (ia + q), 3 * (ib + q));
@@ -490,6 +569,112 @@ fn add_segment<R: Real>(
             *fc -= bc;
         }
         s0 += m;
+    }
+}
+
+/// A segment batch's particle components and ends: `(x, v, a, b)`, spring q of the batch
+/// joining particles `a + q` and `b + q`.
+type SegEnds<'a, R> = (&'a [R], &'a [R], usize, usize);
+
+/// A segment batch's stiffness, rest length and damping.
+type SegParams<'a, R> = (&'a [R], &'a [R], &'a [R]);
+
+/// The forces of batch springs `q..q + 16` into `buf[3q..]`, through the AVX-512 kernel.
+/// Only called with R = f32 at [`Level::Avx512`].
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn block16<R: Real>(
+    (xs, vs, ia, ib): SegEnds<R>,
+    (k, l, kd): SegParams<R>,
+    q: usize,
+    buf: &mut [R; 3 * SEGMENT_BATCH],
+) {
+    assert!(
+        q + 16 <= k.len() && q + 16 <= SEGMENT_BATCH,
+        "block inside the batch"
+    );
+    assert!(3 * (ia.max(ib) + q + 16) <= xs.len() && xs.len() == vs.len());
+    let as32 = |p: &[R]| -> [f32; 16] {
+        let p: &[R; 16] = p.try_into().expect("16 springs");
+        bytemuck::cast(*p)
+    };
+    // SAFETY: the caller runs at Level::Avx512 (the CPU has AVX-512F) with R = f32, so the
+    // slices hold f32 components; particles ia + q..ia + q + 16 and ib + q..ib + q + 16 are
+    // inside x and v, and buf holds 3(q + 16) components (both asserted above).
+    unsafe {
+        crate::simd::spring_block16_f32(
+            xs.as_ptr().cast(),
+            vs.as_ptr().cast(),
+            buf.as_mut_ptr().add(3 * q).cast(),
+            ia + q,
+            ib + q,
+            &as32(&k[q..q + 16]),
+            &as32(&l[q..q + 16]),
+            &as32(&kd[q..q + 16]),
+        );
+    }
+}
+
+/// The forces of batch springs `q..q + LANES` into `buf[3q..]`: the AVX2 kernel in f32 at
+/// [`Level::Avx2`] and above, else the portable arrays.
+#[inline(always)]
+fn block8<R: Real>(
+    (xs, vs, ia, ib): SegEnds<R>,
+    (k, l, kd): SegParams<R>,
+    q: usize,
+    buf: &mut [R; 3 * SEGMENT_BATCH],
+    level: Level,
+) {
+    let _ = level;
+    let kk: &[R; LANES] = k[q..q + LANES].try_into().expect("LANES springs");
+    let ll: &[R; LANES] = l[q..q + LANES].try_into().expect("LANES springs");
+    let dd: &[R; LANES] = kd[q..q + LANES].try_into().expect("LANES springs");
+    #[cfg(target_arch = "x86_64")]
+    if level >= Level::Avx2 && std::any::TypeId::of::<R>() == std::any::TypeId::of::<f32>() {
+        assert!(q + LANES <= SEGMENT_BATCH, "block inside the batch");
+        assert!(3 * (ia.max(ib) + q + LANES) <= xs.len() && xs.len() == vs.len());
+        let as32 = |p: &[R; LANES]| -> [f32; LANES] { bytemuck::cast(*p) };
+        // SAFETY: the CPU has AVX2 (`level`); R is f32, so the slices hold f32 components;
+        // particles ia + q..ia + q + LANES and ib + q..ib + q + LANES are inside x and v, and
+        // buf holds 3(q + LANES) components (both asserted above).
+        unsafe {
+            crate::simd::spring_block_f32(
+                xs.as_ptr().cast(),
+                vs.as_ptr().cast(),
+                buf.as_mut_ptr().add(3 * q).cast(),
+                ia + q,
+                ib + q,
+                &as32(kk),
+                &as32(ll),
+                &as32(dd),
+            );
+        }
+        return;
+    }
+    let comps = |s: &[R], p: usize| -> [R; 3 * LANES] {
+        s[3 * p..3 * (p + LANES)]
+            .try_into()
+            .expect("LANES particles")
+    };
+    let (xa, xb, va, vb) = (
+        comps(xs, ia + q),
+        comps(xs, ib + q),
+        comps(vs, ia + q),
+        comps(vs, ib + q),
+    );
+    let z = [R::zero(); LANES];
+    let (mut d, mut u) = ([z; 3], [z; 3]);
+    for p in 0..LANES {
+        for e in 0..3 {
+            d[e][p] = xb[3 * p + e] - xa[3 * p + e];
+            u[e][p] = vb[3 * p + e] - va[3 * p + e];
+        }
+    }
+    block_forces(&mut d, &u, kk, ll, dd);
+    for p in 0..LANES {
+        for e in 0..3 {
+            buf[3 * (q + p) + e] = d[e][p];
+        }
     }
 }
 
@@ -603,12 +788,14 @@ impl<R: Real> Force<R> for SpringForces<R> {
             let r = c * PLAN_CHUNK..c * PLAN_CHUNK + fc.len();
             let (xc, vc) = (&x[r.clone()], &v[r]);
             #[cfg(target_arch = "x86_64")]
-            if crate::simd::avx2() {
-                // SAFETY: the CPU has AVX2 (checked just now).
-                unsafe { springs_avx2(sp, plan, c, xc, vc, fc, cross) };
-                return;
+            match level() {
+                // SAFETY: the CPU has AVX-512F and AVX2 (the level says so).
+                Level::Avx512 => return unsafe { springs_avx512(sp, plan, c, xc, vc, fc, cross) },
+                // SAFETY: the CPU has AVX2 (the level says so).
+                Level::Avx2 => return unsafe { springs_avx2(sp, plan, c, xc, vc, fc, cross) },
+                Level::Portable => {}
             }
-            add_internal(sp, plan, c, xc, vc, fc, false);
+            add_internal(sp, plan, c, xc, vc, fc, Level::Portable);
             add_crossing::<R>(plan.crossing_ends(c), cross, fc);
         });
     }
@@ -685,7 +872,12 @@ mod tests {
                 b.add_spring(i, j, SpringParams::new(3.0, 0.02), Some(0.05));
             }
         }
-        let (model, state) = b.finalize::<R>().expect("valid model");
+        let (mut model, state) = b.finalize::<R>().expect("valid model");
+        // One spring in the middle of a row with its own stiffness, one with its own
+        // damping: their segments are not uniform.
+        model.springs.stiffness[1000] = R::lit(61.0);
+        model.springs.damping[3000] = R::lit(0.02);
+        model.rebuild_topology();
         let mut r = 0x2545_f491_4f6c_dd1du64;
         let mut rnd = move || {
             r ^= r << 13;
@@ -699,8 +891,8 @@ mod tests {
         (model, x, v)
     }
 
-    /// The spring sum chunk by chunk, portable (`avx2` false) or compiled for AVX2.
-    fn sum<R: Real>(model: &Model<R>, x: &[Vec3<R>], v: &[Vec3<R>], avx2: bool) -> Vec<Vec3<R>> {
+    /// The spring sum chunk by chunk at a SIMD level (which the CPU must have).
+    fn sum<R: Real>(model: &Model<R>, x: &[Vec3<R>], v: &[Vec3<R>], at: Level) -> Vec<Vec3<R>> {
         let mut sf = SpringForces::<R>::new();
         let plan = model.spring_plan();
         sf.crossing_forces(plan, &model.springs, x, v);
@@ -708,15 +900,18 @@ mod tests {
         for (c, fc) in f.chunks_mut(PLAN_CHUNK).enumerate() {
             let r = c * PLAN_CHUNK..c * PLAN_CHUNK + fc.len();
             let (xc, vc) = (&x[r.clone()], &v[r]);
-            if avx2 {
+            let sp = &model.springs;
+            match at {
                 #[cfg(target_arch = "x86_64")]
-                // SAFETY: only called when the CPU has AVX2.
-                unsafe {
-                    springs_avx2(&model.springs, plan, c, xc, vc, fc, &sf.crossing);
+                // SAFETY: only asked for when the CPU has it.
+                Level::Avx512 => unsafe { springs_avx512(sp, plan, c, xc, vc, fc, &sf.crossing) },
+                #[cfg(target_arch = "x86_64")]
+                // SAFETY: only asked for when the CPU has it.
+                Level::Avx2 => unsafe { springs_avx2(sp, plan, c, xc, vc, fc, &sf.crossing) },
+                _ => {
+                    add_internal(sp, plan, c, xc, vc, fc, Level::Portable);
+                    add_crossing::<R>(plan.crossing_ends(c), &sf.crossing, fc);
                 }
-            } else {
-                add_internal(&model.springs, plan, c, xc, vc, fc, false);
-                add_crossing::<R>(plan.crossing_ends(c), &sf.crossing, fc);
             }
         }
         f
@@ -727,8 +922,19 @@ mod tests {
         let plan = model.spring_plan();
         assert_eq!(plan.chunks(), 2);
         assert!(plan.segment_springs() > model.springs.len() * 9 / 10);
+        let uniform = |u: bool| {
+            (0..plan.chunks())
+                .flat_map(|c| plan.items(c))
+                .filter(|it| matches!(it, PlanItem::Segment { uniform, .. } if *uniform == u))
+                .count()
+        };
+        assert!(
+            uniform(true) > 100 && uniform(false) == 2,
+            "{}",
+            uniform(false)
+        );
         assert!(!plan.crossing().is_empty());
-        let got = sum(&model, &x, &v, false);
+        let got = sum(&model, &x, &v, Level::Portable);
         // Spring by spring in index order, in f64.
         let sp = &model.springs;
         let mut want = vec![[0.0f64; 3]; x.len()];
@@ -754,20 +960,21 @@ mod tests {
             let g = crate::real::to_f64::<R>(*g);
             (0..3).for_each(|e| assert!((g[e] - w[e]).abs() <= tol * scale, "{g:?} vs {w:?}"));
         }
-        #[cfg(target_arch = "x86_64")]
-        if crate::simd::avx2() {
-            let wide = sum(&model, &x, &v, true);
-            let bits = |f: &[Vec3<R>]| -> Vec<[u64; 3]> {
-                f.iter()
-                    .map(|p| crate::real::to_f64::<R>(*p).map(f64::to_bits))
-                    .collect()
-            };
-            assert!(bits(&wide) == bits(&got), "AVX2 and portable sums differ");
+        let bits = |f: &[Vec3<R>]| -> Vec<[u64; 3]> {
+            f.iter()
+                .map(|p| crate::real::to_f64::<R>(*p).map(f64::to_bits))
+                .collect()
+        };
+        for at in [Level::Avx2, Level::Avx512] {
+            if at <= Level::available() {
+                let wide = sum(&model, &x, &v, at);
+                assert!(bits(&wide) == bits(&got), "{at:?} and portable sums differ");
+            }
         }
     }
 
     #[test]
-    fn the_chunked_sum_is_the_sum_of_every_spring_and_avx2_gives_the_same_bits() {
+    fn the_chunked_sum_is_the_sum_of_every_spring_and_every_simd_level_gives_the_same_bits() {
         check::<f32>(1e-5);
         check::<f64>(1e-12);
     }

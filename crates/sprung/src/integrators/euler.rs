@@ -2,9 +2,7 @@
 //! Order 1. On an undamped oscillator each step multiplies the energy by 1 + ω²dt²: it
 //! always gains energy, which is why it is here — to show it.
 
-use super::{
-    Finite, Integrator, IntegratorKind, System, axpy, first_non_finite, flat, flat_mut, scratch,
-};
+use super::{Finite, FusedUpdate, Integrator, IntegratorKind, System, axpy, scratch};
 use crate::error::Result;
 use crate::parallel;
 use crate::real::{Real, Vec3};
@@ -28,14 +26,8 @@ impl<R: Real> Integrator<R> for Euler<R> {
 
     fn step(&mut self, sys: &mut System<R>, state: &mut State<R>, dt: R, damping: R) -> Finite {
         let State { t, x, v, .. } = state;
-        let fused = sys.fused_step(*t, x, v, &mut self.a, |x, v, a| {
-            let (xs, vs) = (flat_mut::<R>(x), flat_mut::<R>(v));
-            for ((xc, vc), &ac) in xs.iter_mut().zip(vs.iter_mut()).zip(flat::<R>(a)) {
-                *xc += *vc * dt;
-                *vc = *vc * damping + ac * dt;
-            }
-            first_non_finite::<R>(x, v)
-        });
+        let update = FusedUpdate::Euler { dt, damping };
+        let fused = sys.fused_step(*t, x, v, &mut self.a, update);
         if let Some(bad) = fused {
             return Finite::Checked(bad);
         }

@@ -267,23 +267,19 @@ impl<R: Real> System<'_, R> {
     }
 
     /// One pass that sums the forces at (t, x, v) and updates each particle while its chunk
-    /// is in cache: `update(&mut x_i, &mut v_i, a_i)` gets the same a_i as
-    /// [`acceleration`](Self::acceleration) (bit for bit) and returns whether the new x_i
-    /// and v_i are finite. The forces other than springs and uniform accelerations, if any,
+    /// is in cache: `update` is applied with the same a_i as
+    /// [`acceleration`](Self::acceleration) gives (bit for bit). The forces other than springs and uniform accelerations, if any,
     /// are summed into `scratch` first. Returns `None` (having done nothing) when the fused
     /// pass is off or the model's springs are not a force of this system; otherwise the
     /// first particle whose update was not finite.
-    pub fn fused_step<F>(
+    pub fn fused_step(
         &mut self,
         t: f64,
         x: &mut [Vec3<R>],
         v: &mut [Vec3<R>],
         scratch_f: &mut Vec<Vec3<R>>,
-        update: F,
-    ) -> Option<Option<usize>>
-    where
-        F: Fn(&mut [Vec3<R>], &mut [Vec3<R>], &[Vec3<R>]) -> Option<usize> + Sync + Send,
-    {
+        update: FusedUpdate<R>,
+    ) -> Option<Option<usize>> {
         if !self.fused || self.forces.iter().filter(|f| is_springs(&***f)).count() != 1 {
             return None;
         }
@@ -364,6 +360,57 @@ fn is_springs<R: Real>(f: &dyn Force<R>) -> bool {
 /// `x[i] += v[i]·h` for every particle.
 pub(crate) fn axpy<R: Real>(x: &mut [Vec3<R>], v: &[Vec3<R>], h: R) {
     parallel::for_each(x, |i, xi| *xi += v[i] * h);
+}
+
+/// The particle update of a fused step (see [`System::fused_step`]): what symplectic Euler and
+/// Euler do with each particle's acceleration. An enum rather than a closure so that the
+/// update is compiled into the fused pass itself (at the SIMD level it runs at).
+#[derive(Clone, Copy, Debug)]
+pub enum FusedUpdate<R: Real> {
+    /// v ← c·v + a·dt, then x ← x + v·dt.
+    SymplecticEuler {
+        /// Time step, s.
+        dt: R,
+        /// Velocity damping factor c.
+        damping: R,
+    },
+    /// x ← x + v·dt, then v ← c·v + a·dt.
+    Euler {
+        /// Time step, s.
+        dt: R,
+        /// Velocity damping factor c.
+        damping: R,
+    },
+}
+
+impl<R: Real> FusedUpdate<R> {
+    /// Updates a chunk's `x` and `v` from its accelerations `a`; returns the first particle
+    /// (from the chunk's start) whose new position or velocity is not finite.
+    #[inline(always)]
+    pub(crate) fn apply(
+        self,
+        x: &mut [Vec3<R>],
+        v: &mut [Vec3<R>],
+        a: &[Vec3<R>],
+    ) -> Option<usize> {
+        let (xs, vs) = (flat_mut::<R>(x), flat_mut::<R>(v));
+        let acc = flat::<R>(a);
+        match self {
+            FusedUpdate::SymplecticEuler { dt, damping } => {
+                for ((xc, vc), &ac) in xs.iter_mut().zip(vs.iter_mut()).zip(acc) {
+                    *vc = *vc * damping + ac * dt;
+                    *xc += *vc * dt;
+                }
+            }
+            FusedUpdate::Euler { dt, damping } => {
+                for ((xc, vc), &ac) in xs.iter_mut().zip(vs.iter_mut()).zip(acc) {
+                    *xc += *vc * dt;
+                    *vc = *vc * damping + ac * dt;
+                }
+            }
+        }
+        first_non_finite::<R>(x, v)
+    }
 }
 
 /// The components of a particle array, as one flat array (x0, y0, z0, x1, ...).
