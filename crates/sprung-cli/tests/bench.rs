@@ -78,6 +78,42 @@ fn json_rows_count_the_cloth_and_its_free_fall() {
 }
 
 #[test]
+fn every_simd_level_gives_the_same_sag_bits() {
+    // A cloth of two chunks (segments, gathered and crossing springs), in f32, at each
+    // level, long enough (400 steps) for the waves from the pins to reach the free corners,
+    // whose sag then depends on every spring sum; SPRUNG_SIMD never goes wider than the
+    // CPU, which the row reports.
+    let run = |level: &str| {
+        let out = Command::new(env!("CARGO_BIN_EXE_sprung"))
+            .env("SPRUNG_SIMD", level)
+            .args([
+                "bench",
+                "cloth",
+                "--n",
+                "100",
+                "--steps",
+                "400",
+                "--no-stream",
+                "--json",
+            ])
+            .output()
+            .expect("the sprung binary runs");
+        rows(&out).remove(0)
+    };
+    let portable = run("portable");
+    assert_eq!(portable["simd"], "portable");
+    for level in ["avx2", "avx512"] {
+        let r = run(level);
+        let got = r["simd"].as_str().unwrap().to_string();
+        assert!(
+            ["portable", "avx2", "avx512"].contains(&got.as_str()),
+            "{got}"
+        );
+        assert_eq!(r["sag_m"], portable["sag_m"], "{level} (ran as {got})");
+    }
+}
+
+#[test]
 fn generic_step_gives_the_same_sag() {
     let args = [
         "bench",

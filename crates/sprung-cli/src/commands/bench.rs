@@ -93,6 +93,8 @@ pub struct BenchRow {
     precision: String,
     integrator: String,
     fused: bool,
+    /// The SIMD level the spring sum ran at (`SPRUNG_SIMD` picks one).
+    simd: String,
     first_step_ms: f64,
     spring_evals_per_s: f64,
     bytes_per_step: f64,
@@ -235,6 +237,7 @@ fn cloth_run<R: Real>(
         precision: args.precision.clone(),
         integrator: kind.name().to_string(),
         fused,
+        simd: sprung::simd::level().name().to_string(),
         first_step_ms: first * 1e3,
         spring_evals_per_s: springs as f64 / sec,
         bytes_per_step: bytes,
@@ -328,12 +331,13 @@ fn print_table(out: &mut impl Write, rows: &[BenchRow]) -> std::io::Result<()> {
     if let Some(r) = rows.first() {
         writeln!(
             out,
-            "sprung bench cloth: {} {}, {} thread(s), {} steps, {} step",
+            "sprung bench cloth: {} {}, {} thread(s), {} steps, {} step, {} SIMD",
             r.precision,
             r.integrator,
             r.threads,
             r.steps,
-            if r.fused { "fused" } else { "generic" }
+            if r.fused { "fused" } else { "generic" },
+            r.simd
         )?;
     }
     writeln!(
