@@ -79,11 +79,11 @@ fn json_rows_count_the_cloth_and_its_free_fall() {
 
 #[test]
 fn every_simd_level_gives_the_same_sag_bits() {
-    // A cloth of two chunks (segments, gathered and crossing springs), in f32, at each
-    // level, long enough (400 steps) for the waves from the pins to reach the free corners,
-    // whose sag then depends on every spring sum; SPRUNG_SIMD never goes wider than the
-    // CPU, which the row reports.
-    let run = |level: &str| {
+    // A cloth of two chunks (segments, gathered and crossing springs), in f32 and f64, at
+    // each level, long enough (400 steps) for the waves from the pins to reach the free
+    // corners, whose sag then depends on every spring sum; SPRUNG_SIMD never goes wider than
+    // the CPU, which the row reports.
+    let run = |level: &str, precision: &str| {
         let out = Command::new(env!("CARGO_BIN_EXE_sprung"))
             .env("SPRUNG_SIMD", level)
             .args([
@@ -93,6 +93,8 @@ fn every_simd_level_gives_the_same_sag_bits() {
                 "100",
                 "--steps",
                 "400",
+                "--precision",
+                precision,
                 "--no-stream",
                 "--json",
             ])
@@ -100,16 +102,21 @@ fn every_simd_level_gives_the_same_sag_bits() {
             .expect("the sprung binary runs");
         rows(&out).remove(0)
     };
-    let portable = run("portable");
-    assert_eq!(portable["simd"], "portable");
-    for level in ["avx2", "avx512"] {
-        let r = run(level);
-        let got = r["simd"].as_str().unwrap().to_string();
-        assert!(
-            ["portable", "avx2", "avx512"].contains(&got.as_str()),
-            "{got}"
-        );
-        assert_eq!(r["sag_m"], portable["sag_m"], "{level} (ran as {got})");
+    for precision in ["f32", "f64"] {
+        let portable = run("portable", precision);
+        assert_eq!(portable["simd"], "portable");
+        for level in ["avx2", "avx512"] {
+            let r = run(level, precision);
+            let got = r["simd"].as_str().unwrap().to_string();
+            assert!(
+                ["portable", "avx2", "avx512"].contains(&got.as_str()),
+                "{got}"
+            );
+            assert_eq!(
+                r["sag_m"], portable["sag_m"],
+                "{precision} {level} (ran as {got})"
+            );
+        }
     }
 }
 

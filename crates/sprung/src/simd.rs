@@ -306,6 +306,141 @@ pub(crate) unsafe fn spring_block16_f32(
     }
 }
 
+/// As [`split_indices`] for eight f64 lanes (three 512-bit registers of eight doubles).
+const fn split_indices_f64() -> [[[i64; 8]; 2]; 3] {
+    let mut out = [[[0i64; 8]; 2]; 3];
+    let mut c = 0;
+    while c < 3 {
+        let mut q = 0;
+        while q < 8 {
+            let g = 3 * q + c;
+            if g < 16 {
+                out[c][0][q] = g as i64;
+                out[c][1][q] = q as i64;
+            } else {
+                out[c][1][q] = (8 + g - 16) as i64;
+            }
+            q += 1;
+        }
+        c += 1;
+    }
+    out
+}
+
+/// As [`merge_indices`] for eight f64 lanes.
+const fn merge_indices_f64() -> [[[i64; 8]; 2]; 3] {
+    let mut out = [[[0i64; 8]; 2]; 3];
+    let mut k = 0;
+    while k < 3 {
+        let mut p = 0;
+        while p < 8 {
+            let g = 8 * k + p;
+            let (s, c) = (g / 3, g % 3);
+            match c {
+                0 => {
+                    out[k][0][p] = s as i64;
+                    out[k][1][p] = p as i64;
+                }
+                1 => {
+                    out[k][0][p] = (8 + s) as i64;
+                    out[k][1][p] = p as i64;
+                }
+                _ => out[k][1][p] = (8 + s) as i64,
+            }
+            p += 1;
+        }
+        k += 1;
+    }
+    out
+}
+
+const SPLIT_F64: [[[i64; 8]; 2]; 3] = split_indices_f64();
+const MERGE_F64: [[[i64; 8]; 2]; 3] = merge_indices_f64();
+
+/// As [`spring_block16_f32`] in f64: the eight springs `(i + q, j + q)`, q < 8, writing
+/// `out[3q..3q + 3]`.
+///
+/// # Safety
+/// The CPU must have AVX-512F; particles `i..i + 8` and `j..j + 8` must lie inside the two
+/// slices (each particle three consecutive `f64`), and `out` must be valid for 24 writes.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+#[inline]
+#[allow(clippy::too_many_arguments)]
+pub(crate) unsafe fn spring_block8_f64(
+    x: *const f64,
+    v: *const f64,
+    out: *mut f64,
+    i: usize,
+    j: usize,
+    k: &[f64; 8],
+    rest: &[f64; 8],
+    kd: &[f64; 8],
+) {
+    use std::arch::x86_64::*;
+    let idx = |a: &[i64; 8]| {
+        // SAFETY: eight i64.
+        unsafe { _mm512_loadu_si512(a.as_ptr().cast()) }
+    };
+    let load = |p: *const f64| {
+        // SAFETY: p..p + 24 lies in the slice (the caller's contract).
+        unsafe {
+            [
+                _mm512_loadu_pd(p),
+                _mm512_loadu_pd(p.add(8)),
+                _mm512_loadu_pd(p.add(16)),
+            ]
+        }
+    };
+    let diff = |a: [__m512d; 3], b: [__m512d; 3]| {
+        [
+            _mm512_sub_pd(b[0], a[0]),
+            _mm512_sub_pd(b[1], a[1]),
+            _mm512_sub_pd(b[2], a[2]),
+        ]
+    };
+    let part = |m: &[__m512d; 3], c: usize| {
+        let t = _mm512_permutex2var_pd(m[0], idx(&SPLIT_F64[c][0]), m[1]);
+        _mm512_permutex2var_pd(t, idx(&SPLIT_F64[c][1]), m[2])
+    };
+    let split = |m: [__m512d; 3]| [part(&m, 0), part(&m, 1), part(&m, 2)];
+    // SAFETY (the four loads): particles i..i + 8 and j..j + 8 are inside x and v.
+    let d = split(diff(
+        load(unsafe { x.add(3 * i) }),
+        load(unsafe { x.add(3 * j) }),
+    ));
+    let u = split(diff(
+        load(unsafe { v.add(3 * i) }),
+        load(unsafe { v.add(3 * j) }),
+    ));
+    // SAFETY: k, rest and kd are eight f64 each.
+    let (k, rest, kd) = unsafe {
+        (
+            _mm512_loadu_pd(k.as_ptr()),
+            _mm512_loadu_pd(rest.as_ptr()),
+            _mm512_loadu_pd(kd.as_ptr()),
+        )
+    };
+    let (mul, add) = (|a, b| _mm512_mul_pd(a, b), |a, b| _mm512_add_pd(a, b));
+    let len = _mm512_sqrt_pd(add(add(mul(d[0], d[0]), mul(d[1], d[1])), mul(d[2], d[2])));
+    let inv = _mm512_div_pd(_mm512_set1_pd(1.0), len);
+    let n = [mul(d[0], inv), mul(d[1], inv), mul(d[2], inv)];
+    let rate = add(add(mul(n[0], u[0]), mul(n[1], u[1])), mul(n[2], u[2]));
+    let mag = add(mul(k, _mm512_sub_pd(len, rest)), mul(kd, rate));
+    let ok = _mm512_cmp_pd_mask::<_CMP_GT_OQ>(len, _mm512_set1_pd(f64::MIN_POSITIVE));
+    let f = [
+        _mm512_maskz_mul_pd(ok, n[0], mag),
+        _mm512_maskz_mul_pd(ok, n[1], mag),
+        _mm512_maskz_mul_pd(ok, n[2], mag),
+    ];
+    for (q, m) in MERGE_F64.iter().enumerate() {
+        let t = _mm512_permutex2var_pd(f[0], idx(&m[0]), f[1]);
+        let r = _mm512_permutex2var_pd(t, idx(&m[1]), f[2]);
+        // SAFETY: out..out + 24 is valid for writes (the caller's contract).
+        unsafe { _mm512_storeu_pd(out.add(8 * q), r) };
+    }
+}
+
 #[cfg(all(test, target_arch = "x86_64"))]
 mod tests {
     use super::*;
@@ -377,6 +512,65 @@ mod tests {
                 let mag =
                     k[q] * (len - rest[q]) + kd[q] * (nn[0] * u[0] + nn[1] * u[1] + nn[2] * u[2]);
                 let want = if len > f32::MIN_POSITIVE {
+                    nn.map(|c| c * mag)
+                } else {
+                    [0.0; 3]
+                };
+                for e in 0..3 {
+                    assert_eq!(
+                        got[3 * q + e].to_bits(),
+                        want[e].to_bits(),
+                        "block ({i}, {j}) spring {q}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_avx512_f64_block_matches_the_portable_expression_bit_for_bit() {
+        if !std::arch::is_x86_feature_detected!("avx512f") {
+            return;
+        }
+        let mut s = 0x0bad_5eed_1234_9876u64;
+        let mut r = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            ((s >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 3.0
+        };
+        let n = 40;
+        let k: [f64; 8] = std::array::from_fn(|q| 1.0 + 7.0 * q as f64);
+        let rest: [f64; 8] = std::array::from_fn(|q| 0.05 * q as f64);
+        let kd: [f64; 8] = std::array::from_fn(|q| 0.01 * (q % 5) as f64);
+        for (i, j) in [(0, 8), (0, 1), (5, 3), (20, 30), (7, 7), (30, 2)] {
+            let mut x: Vec<f64> = (0..3 * n).map(|_| r()).collect();
+            let v: Vec<f64> = (0..3 * n).map(|_| r()).collect();
+            x.copy_within(3 * (i + 4)..3 * (i + 5), 3 * (j + 4));
+            let mut got = [f64::NAN; 24];
+            // SAFETY: AVX-512F checked above; i + 8 and j + 8 are at most n; got holds 24.
+            unsafe {
+                spring_block8_f64(
+                    x.as_ptr(),
+                    v.as_ptr(),
+                    got.as_mut_ptr(),
+                    i,
+                    j,
+                    &k,
+                    &rest,
+                    &kd,
+                );
+            }
+            for q in 0..8 {
+                let (a, b) = (3 * (i + q), 3 * (j + q));
+                let d = [0, 1, 2].map(|e| x[b + e] - x[a + e]);
+                let u = [0, 1, 2].map(|e| v[b + e] - v[a + e]);
+                let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+                let inv = 1.0 / len;
+                let nn = d.map(|c| c * inv);
+                let mag =
+                    k[q] * (len - rest[q]) + kd[q] * (nn[0] * u[0] + nn[1] * u[1] + nn[2] * u[2]);
+                let want = if len > f64::MIN_POSITIVE {
                     nn.map(|c| c * mag)
                 } else {
                     [0.0; 3]

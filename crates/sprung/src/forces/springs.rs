@@ -615,8 +615,9 @@ fn block16<R: Real>(
     }
 }
 
-/// The forces of batch springs `q..q + LANES` into `buf[3q..]`: the AVX2 kernel in f32 at
-/// [`Level::Avx2`] and above, else the portable arrays.
+/// The forces of batch springs `q..q + LANES` into `buf[3q..]`: the AVX-512 kernel in f64
+/// at [`Level::Avx512`], the AVX2 kernel in f32 at [`Level::Avx2`] and above (f32 at AVX-512
+/// takes blocks of sixteen first), else the portable arrays.
 #[inline(always)]
 fn block8<R: Real>(
     (xs, vs, ia, ib): SegEnds<R>,
@@ -629,6 +630,28 @@ fn block8<R: Real>(
     let kk: &[R; LANES] = k[q..q + LANES].try_into().expect("LANES springs");
     let ll: &[R; LANES] = l[q..q + LANES].try_into().expect("LANES springs");
     let dd: &[R; LANES] = kd[q..q + LANES].try_into().expect("LANES springs");
+    #[cfg(target_arch = "x86_64")]
+    if level == Level::Avx512 && std::any::TypeId::of::<R>() == std::any::TypeId::of::<f64>() {
+        assert!(q + LANES <= SEGMENT_BATCH, "block inside the batch");
+        assert!(3 * (ia.max(ib) + q + LANES) <= xs.len() && xs.len() == vs.len());
+        let as64 = |p: &[R; LANES]| -> [f64; LANES] { bytemuck::cast(*p) };
+        // SAFETY: the CPU has AVX-512F (`level`); R is f64, so the slices hold f64
+        // components; particles ia + q..ia + q + LANES and ib + q..ib + q + LANES are inside x
+        // and v, and buf holds 3(q + LANES) components (both asserted above).
+        unsafe {
+            crate::simd::spring_block8_f64(
+                xs.as_ptr().cast(),
+                vs.as_ptr().cast(),
+                buf.as_mut_ptr().add(3 * q).cast(),
+                ia + q,
+                ib + q,
+                &as64(kk),
+                &as64(ll),
+                &as64(dd),
+            );
+        }
+        return;
+    }
     #[cfg(target_arch = "x86_64")]
     if level >= Level::Avx2 && std::any::TypeId::of::<R>() == std::any::TypeId::of::<f32>() {
         assert!(q + LANES <= SEGMENT_BATCH, "block inside the batch");
