@@ -135,8 +135,10 @@ pub struct ModelBuilder {
     spring_params: Vec<u32>,
     /// The distinct spring parameters.
     params: Vec<SpringParams>,
-    /// Rest length of each spring, metres, NaN for "the initial distance".
-    spring_rest: Vec<f64>,
+    /// Rest lengths given explicitly, metres, as (spring, length) in spring order; every
+    /// other spring rests at its initial distance (most builders' springs: kept sparse, since
+    /// a large cloth would otherwise hold a column of NaNs).
+    spring_rest: Vec<(u32, f64)>,
     spring_family: Vec<SpringFamily>,
     triangles: Vec<[u32; 3]>,
     bodies: Vec<Body>,
@@ -238,7 +240,9 @@ impl ModelBuilder {
         };
         self.spring_ends.push([end(a), end(b)]);
         self.spring_params.push(k as u32);
-        self.spring_rest.push(rest_length.unwrap_or(f64::NAN));
+        if let Some(r) = rest_length {
+            self.spring_rest.push((s as u32, r));
+        }
         self.spring_family.push(family);
         s
     }

@@ -72,6 +72,7 @@ impl ModelBuilder {
         // a large cloth never holds two full copies of its springs.
         let s_count = self.spring_ends.len();
         let mut rest_length = Vec::with_capacity(s_count);
+        let mut given_rest = self.spring_rest.iter().peekable();
         for (s, &[a, b]) in self.spring_ends.iter().enumerate() {
             let (a, b) = (a as usize, b as usize);
             if a >= n || b >= n {
@@ -87,12 +88,13 @@ impl ModelBuilder {
                     format!("joins particle {a} to itself"),
                 ));
             }
-            let given = self.spring_rest[s];
-            let rest = if given.is_nan() {
-                let (pa, pb) = (self.particles[a].x, self.particles[b].x);
-                ((pa[0] - pb[0]).powi(2) + (pa[1] - pb[1]).powi(2) + (pa[2] - pb[2]).powi(2)).sqrt()
-            } else {
-                given
+            let rest = match given_rest.next_if(|&&(i, _)| i as usize == s) {
+                Some(&(_, r)) => r,
+                None => {
+                    let (pa, pb) = (self.particles[a].x, self.particles[b].x);
+                    ((pa[0] - pb[0]).powi(2) + (pa[1] - pb[1]).powi(2) + (pa[2] - pb[2]).powi(2))
+                        .sqrt()
+                }
             };
             if !(rest.is_finite() && rest >= 0.0) {
                 non_negative(format!("spring {s} rest_length"), rest)?;
@@ -100,6 +102,27 @@ impl ModelBuilder {
             rest_length.push(R::lit(rest));
         }
         drop(self.spring_rest);
+        // Particles next (the builder's f64 particles are the largest column left), then
+        // the spring ends and parameters.
+        let p = &self.particles;
+        let mass = p.iter().map(|p| R::lit(p.mass)).collect();
+        let inv_mass = p
+            .iter()
+            .map(|p| {
+                if p.pinned {
+                    R::zero()
+                } else {
+                    R::lit(1.0 / p.mass)
+                }
+            })
+            .collect();
+        let radius = p.iter().map(|p| R::lit(p.radius)).collect();
+        let x = p.iter().map(|p| vec3_from::<R>(p.x)).collect();
+        let v = p
+            .iter()
+            .map(|p| vec3_from::<R>(if p.pinned { [0.0; 3] } else { p.v }))
+            .collect();
+        drop(self.particles);
         let a: Vec<u32> = self.spring_ends.iter().map(|e| e[0]).collect();
         let b: Vec<u32> = self.spring_ends.iter().map(|e| e[1]).collect();
         drop(self.spring_ends);
@@ -126,26 +149,6 @@ impl ModelBuilder {
         };
         (springs.limits, springs.rest_length0) =
             crate::plasticity::pack_limits(s_count, &self.spring_limits, &springs.rest_length);
-        // Particles.
-        let p = &self.particles;
-        let mass = p.iter().map(|p| R::lit(p.mass)).collect();
-        let inv_mass = p
-            .iter()
-            .map(|p| {
-                if p.pinned {
-                    R::zero()
-                } else {
-                    R::lit(1.0 / p.mass)
-                }
-            })
-            .collect();
-        let radius = p.iter().map(|p| R::lit(p.radius)).collect();
-        let x = p.iter().map(|p| vec3_from::<R>(p.x)).collect();
-        let v = p
-            .iter()
-            .map(|p| vec3_from::<R>(if p.pinned { [0.0; 3] } else { p.v }))
-            .collect();
-        drop(self.particles);
         let model = Model::from_parts(
             mass,
             inv_mass,
