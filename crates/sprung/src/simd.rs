@@ -1,16 +1,17 @@
 //! Wider vectors where the CPU has them, with the same bits as everywhere else.
 //!
-//! The hot loops are written once, as portable Rust over small arrays, inlined into two
-//! functions: one compiled for AVX2 (`#[target_feature]`), run when [`avx2`] says the CPU has
-//! it (checked at run time; the build itself targets plain x86-64), and one as it is. Both use the same IEEE operations in the
-//! same order: no fused multiply-adds (Rust never contracts `a * b + c`), no approximate
-//! reciprocals, so a result never depends on which one ran.
+//! The hot loops are written once, as portable Rust over small arrays, and inlined into
+//! copies compiled for AVX2 and for AVX-512F (`#[target_feature]`); [`level`] says which
+//! copy runs (checked at run time; the build itself targets plain x86-64). All use the same
+//! IEEE operations in the same order: no fused multiply-adds (Rust never contracts
+//! `a * b + c`), no approximate reciprocals, so a result never depends on which one ran.
 //!
-//! [`spring_block_f32`] is the one hand-written kernel: eight f32 springs whose ends are
-//! consecutive particles (`i..i + 8` joined to `j..j + 8`, as grid builders emit them),
-//! loading their 12-byte vectors as whole 256-bit registers. It is the
-//! expression of `forces::springs::lane`, operation for operation; a test checks it against
-//! the portable loop bit for bit.
+//! Three kernels are written by hand, for a segment's springs (ends `i..i + n` joined to
+//! `j..j + n`, as grid builders emit them): 8 f32 springs (AVX2), 16 f32 springs and 8 f64
+//! springs (AVX-512F), each loading the 12- or 24-byte vectors of its ends as whole registers
+//! and splitting them into x, y and z with shuffles. Each is the expression of
+//! `forces::springs::lane`, operation for operation; tests check them against it bit for
+//! bit.
 
 /// How wide the hot loops run: chosen once per process from what the CPU has (the widest),
 /// or from the environment variable `SPRUNG_SIMD` (`portable`, `avx2` or `avx512`, never
