@@ -2,9 +2,7 @@
 //! (kinematic displacement): p += d with no physical cause. In Verlet, move p_old too.") and
 //! scheduled events, for every integrator.
 
-mod common;
-
-use common::{oscillator, v3};
+use crate::common::{oscillator, v3};
 use sprung::control::Discontinuity;
 use sprung::{IntegratorKind, ModelBuilder, Particle, ScheduledEvent, World};
 

@@ -7,9 +7,7 @@
 //! and above `sprung::parallel::PARALLEL_THRESHOLD`, so the chunks run in parallel and a few
 //! thousand springs cross between chunks.
 
-mod common;
-
-use common::cloth;
+use crate::common::cloth;
 use sprung::forces::Drag;
 use sprung::parallel::PARALLEL_THRESHOLD;
 use sprung::spring_plan::PLAN_CHUNK;

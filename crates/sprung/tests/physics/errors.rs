@@ -1,9 +1,7 @@
 //! Bad inputs give clear errors, never a panic, and leave the world as it was; a blow-up is
 //! reported as `Error::Unstable` naming the step and the particle.
 
-mod common;
-
-use common::{oscillator, v3};
+use crate::common::{oscillator, v3};
 use sprung::control::Discontinuity;
 use sprung::{
     ClothDesc, Error, IntegratorKind, ModelBuilder, Particle, RopeDesc, ScheduledEvent,

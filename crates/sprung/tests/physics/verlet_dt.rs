@@ -8,9 +8,7 @@
 //! p_old' = p_now − v·dt' + a·dt'²/2, exactly as at the start. These tests check the
 //! engine's version: velocity kept, free fall exact, second order.
 
-mod common;
-
-use common::{assert_order, oscillator, oscillator_error};
+use crate::common::{assert_order, oscillator, oscillator_error};
 use sprung::forces::Gravity;
 use sprung::{IntegratorKind, ModelBuilder, Particle, World};
 

@@ -2,9 +2,7 @@
 //! what was found: unknown keys, wrong types, wrong lengths, non-finite numbers, masses,
 //! the simulation settings.
 
-mod common;
-
-use common::{base, err, has, line_of, parse, with};
+use crate::common::{base, err, has, line_of, parse, with};
 
 #[test]
 fn the_base_scene_is_valid() {

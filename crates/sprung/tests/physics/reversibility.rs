@@ -7,9 +7,7 @@
 //! velocities from a fixed formula. 10,000 steps forward, `World::reverse()`, 10,000 steps
 //! back. The error is measured relative to how far the particles moved in between.
 
-mod common;
-
-use common::{chain, max_distance};
+use crate::common::{chain, max_distance};
 use sprung::{IntegratorKind, World};
 
 const N: usize = 20;

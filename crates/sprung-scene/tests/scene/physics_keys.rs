@@ -2,9 +2,7 @@
 //! explosions and particle charges are checked like the core's: a bad value gives the file,
 //! line:column, the key, what was expected and what is allowed.
 
-mod common;
-
-use common::{base, err, has, line_of, parse, with};
+use crate::common::{base, err, has, line_of, parse, with};
 use sprung_scene::ForceSpec;
 
 /// `base()` with one more `[[forces]]` (or other) block at the end.

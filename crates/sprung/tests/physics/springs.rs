@@ -3,9 +3,8 @@
 //! f_a = k_D·(d̂·(v_b − v_a))·d̂, which "slows stretching and shrinking only, not rigid
 //! motion"; and, the forces being equal and opposite, conservation of momentum.
 
-mod common;
-
-use common::{momentum, momentum_scale, v3, wiggle, wiggle_mass};
+use crate::common;
+use crate::common::{momentum, momentum_scale, v3, wiggle, wiggle_mass};
 use sprung::forces::{Force, ForceContext, SpringForces};
 use sprung::{IntegratorKind, Model, ModelBuilder, Particle, SpringParams, Vec3, World};
 

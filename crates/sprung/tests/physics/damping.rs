@@ -3,9 +3,8 @@
 //! v ← v·(1 − dt·drag)"; "Drag as a force: f = −b·v (linear) or f = −c·|v|·v"), and the
 //! energy they remove, reported as `EnergyReport::dissipated` (§7).
 
-mod common;
-
-use common::{oscillator, v3};
+use crate::common;
+use crate::common::{oscillator, v3};
 use sprung::forces::Drag;
 use sprung::{IntegratorKind, ModelBuilder, Particle, VelocityDamping, World};
 

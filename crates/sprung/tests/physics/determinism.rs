@@ -6,9 +6,7 @@
 //! per-spring loop and the energy sums run in parallel; gravity, velocity damping and
 //! spring damping are on.
 
-mod common;
-
-use common::cloth;
+use crate::common::cloth;
 use sprung::parallel::PARALLEL_THRESHOLD;
 use sprung::{IntegratorKind, Real, Vector3, VelocityDamping};
 

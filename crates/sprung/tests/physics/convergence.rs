@@ -5,9 +5,7 @@
 //! v(t) = −Aω·sin(ωt). The observed order log2(e(dt)/e(dt/2)) over two halvings must be
 //! the method's order ± 0.3.
 
-mod common;
-
-use common::{assert_order, oscillator, oscillator_error, run_to};
+use crate::common::{assert_order, oscillator, oscillator_error, run_to};
 use sprung::{IntegratorKind, Real};
 
 /// Errors at `t_end` for dt = dt0, dt0/2, dt0/4 (ω, A and m as given).

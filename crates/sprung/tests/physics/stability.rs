@@ -6,9 +6,7 @@
 //! x_{n+1} − (2 − h²)·x_n + x_{n−1} = 0 (h = ω·dt), whose roots are on the unit circle for
 //! h < 2 and real, with the larger |λ| = ((h² − 2) + sqrt((h² − 2)² − 4))/2, for h > 2.
 
-mod common;
-
-use common::unit_oscillator;
+use crate::common::unit_oscillator;
 use sprung::{Error, IntegratorKind, World};
 
 const SYMPLECTIC: [IntegratorKind; 4] = [

@@ -3,9 +3,8 @@
 //! structural springs (horizontal, vertical), shear springs (diagonals), bending springs
 //! (two apart); triangles …; pins (w = 0) anywhere"), and their statics under gravity.
 
-mod common;
-
-use common::cloth;
+use crate::common;
+use crate::common::cloth;
 use sprung::forces::{Force, ForceContext, Gravity, SpringForces};
 use sprung::real::to_f64;
 use sprung::{

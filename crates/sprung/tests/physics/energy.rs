@@ -6,9 +6,7 @@
 //! maps are scaled rotations of (ωx, v)); the symplectic methods keep a bounded,
 //! oscillating error that does not drift.
 
-mod common;
-
-use common::unit_oscillator;
+use crate::common::unit_oscillator;
 use sprung::{EnergyMonitor, Error, IntegratorKind, World};
 
 const STEPS: usize = 100_000;

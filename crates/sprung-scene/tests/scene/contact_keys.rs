@@ -3,11 +3,9 @@
 //! families. Every new scene loads, builds in f32 and f64, and steps; bad values give a
 //! message with file:line:column, the key, what was expected and what is allowed.
 
-mod common;
-
 use std::path::PathBuf;
 
-use common::{base, err, has, line_of, parse};
+use crate::common::{base, err, has, line_of, parse};
 use sprung_scene::Scene;
 
 const NEW_SCENES: [&str; 9] = [

@@ -2,9 +2,7 @@
 //! allowed values: springs, integrator/force/event/plane/pin/precision/damping names,
 //! pins, bodies, keyframes, TOML syntax, unreadable files, engine errors.
 
-mod common;
-
-use common::{SIM, base, err, has, line_of, parse, with};
+use crate::common::{SIM, base, err, has, line_of, parse, with};
 use sprung_scene::Scene;
 
 #[test]

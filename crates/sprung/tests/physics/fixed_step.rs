@@ -2,9 +2,7 @@
 //! accumulates them and runs whole fixed steps (sub-stepping), so the physics never sees a
 //! variable dt"), its cap per frame, dropped time, and drawing between the last two states.
 
-mod common;
-
-use common::{oscillator, v3};
+use crate::common::{oscillator, v3};
 use sprung::{FixedStepLoop, IntegratorKind, ModelBuilder, Particle, World};
 
 const DT: f64 = 1.0 / 60.0;

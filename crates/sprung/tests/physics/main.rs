@@ -1,0 +1,29 @@
+//! The physics tests of sprung, by topic (physics.md sections cited in each).
+//!
+//! One test binary for the crate (one link instead of one per file); each module is a
+//! topic.
+
+mod bodies_plastic;
+mod bodies_soft;
+mod builders;
+mod common;
+mod contact_bounce;
+mod contact_particles;
+mod control;
+mod convergence;
+mod damping;
+mod determinism;
+mod discontinuities;
+mod energy;
+mod errors;
+mod fixed_step;
+mod forces_charges;
+mod forces_determinism;
+mod forces_explosion;
+mod forces_fluids;
+mod forces_nbody;
+mod fused_step;
+mod reversibility;
+mod springs;
+mod stability;
+mod verlet_dt;
