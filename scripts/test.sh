@@ -1,12 +1,34 @@
 #!/usr/bin/env bash
 # Every test of sprung, from a fresh checkout: formatting, lints (clippy --all-targets also
 # type-checks the benches), the Rust test suites of every crate (physics tests run in f64
-# and f32), the command line end to end, and the docs.
+# and f32), the command line end to end, the docs, then the Python package built into .venv
+# and its pytest suite. Each step prints how long it took.
 # Usage: bash scripts/test.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-step() { printf '\n==> %s\n' "$*"; }
+started=$SECONDS
+step() { printf '\n==> %s   (%ds so far)\n' "$*" $((SECONDS - started)); }
+
+# A one-off build (CI, a fresh clone) gains nothing from incremental compilation and pays
+# for writing its caches.
+if [ "${CI:-}" = "true" ]; then
+    export CARGO_INCREMENTAL=0
+fi
+
+# The Python side's downloads (maturin, numpy, pytest, and Ray, optional) run while Rust
+# compiles: a virtual environment in .venv. Ray: when it cannot be installed, the Ray test
+# skips and says so.
+python="${PYTHON:-python3}"
+venv_log=$(mktemp)
+(
+    [ -x .venv/bin/python ] || "$python" -m venv .venv
+    .venv/bin/python -m pip install --quiet --disable-pip-version-check "maturin>=1.16,<2" \
+        "numpy>=1.21" "tomli>=1.1; python_version < '3.11'" pytest
+    .venv/bin/python -m pip install --quiet --disable-pip-version-check "ray>=2.9" ||
+        echo "note: Ray could not be installed; the Ray sweep test will be skipped"
+) >"$venv_log" 2>&1 &
+venv_pid=$!
 
 step "cargo fmt --check"
 cargo fmt --all -- --check
@@ -14,25 +36,27 @@ cargo fmt --all -- --check
 step "cargo clippy (warnings are errors)"
 cargo clippy --workspace --all-targets --locked -- -D warnings
 
-step "cargo test (all crates)"
-cargo test --workspace --locked
+step "cargo test (all crates; the benches' crate is type-checked above)"
+cargo test --workspace --exclude sprung-bench --locked
 
 step "rustdoc builds without warnings"
 RUSTDOCFLAGS="-D warnings" cargo doc --workspace --lib --no-deps --locked --quiet
 
 # The Python package (crates/sprung-py; its Rust unit tests and lints ran above with the
-# workspace): a virtual environment in .venv, the package built (once, in release) and
-# installed into it with the README's command, then its pytest suite. Ray is optional: when it
-# cannot be installed, the Ray test skips and says so. pytest exits non-zero on a failure and
-# also when it collects no test (5), so either stops this script.
+# workspace): built (once, in release) and installed into .venv with the README's command,
+# then its pytest suite. pytest exits non-zero on a failure and also when it collects no
+# test (5), so either stops this script.
 step "Python package: build crates/sprung-py into .venv, run pytest"
-python="${PYTHON:-python3}"
-[ -x .venv/bin/python ] || "$python" -m venv .venv
-.venv/bin/python -m pip install --quiet --disable-pip-version-check "maturin>=1.16,<2" "numpy>=1.21" \
-    "tomli>=1.1; python_version < '3.11'" pytest
-.venv/bin/python -m pip install --quiet --disable-pip-version-check "ray>=2.9" ||
-    echo "note: Ray could not be installed; the Ray sweep test will be skipped"
+if ! wait "$venv_pid"; then
+    cat "$venv_log"
+    echo "error: could not set up .venv (above)" >&2
+    exit 1
+fi
+cat "$venv_log"
+# The wheel is stripped (pyproject.toml), so its build needs no debug info.
 # (--no-build-isolation: the maturin just installed builds it; it must be on PATH.)
-PATH="$PWD/.venv/bin:$PATH" .venv/bin/python -m pip install --quiet --disable-pip-version-check \
-    --no-build-isolation --no-deps --force-reinstall ./crates/sprung-py
+CARGO_PROFILE_RELEASE_DEBUG=0 PATH="$PWD/.venv/bin:$PATH" .venv/bin/python -m pip install --quiet \
+    --disable-pip-version-check --no-build-isolation --no-deps --force-reinstall ./crates/sprung-py
 .venv/bin/python -m pytest -q -p no:cacheprovider crates/sprung-py/tests
+
+printf '\n==> all tests passed in %ds\n' $((SECONDS - started))

@@ -1,7 +1,7 @@
 //! Criterion benches of contact: the spatial hash's pair search at a fixed density for
 //! growing N (its cost per particle stays flat: O(N)), against the O(N²) check for small N,
 //! and one step of a pile of grains with particle collisions and walls.
-//! Run with `cargo bench -p sprung --bench contact`.
+//! Run with `cargo bench -p sprung-bench --bench contact`.
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use sprung::collide::{SpatialHash, pairs_brute_force};

@@ -1,7 +1,7 @@
 //! Criterion benches of n-body gravity (physics.md §4): one force evaluation of Barnes–Hut
 //! (θ = 0.5) from 10³ to 10⁶ bodies, which should grow as N log N, and of the direct sum from
 //! 10³ to 3·10⁴, which grows as N². Bodies are uniform in the unit cube (a fixed PRNG), f64.
-//! Run with `cargo bench -p sprung --bench nbody` (the 10⁶ case takes seconds per sample;
+//! Run with `cargo bench -p sprung-bench --bench nbody` (the 10⁶ case takes seconds per sample;
 //! `-- barnes_hut/1000000` or `-- direct` picks one group).
 
 use criterion::{

@@ -1,7 +1,7 @@
 //! Criterion benches: the spring force evaluation alone, a cloth step for every integrator in
 //! f32 and f64, a full symplectic-Euler cloth step at 64², 256² and 1024² particles (fused
 //! and generic), and the fixed-step loop overhead on a tiny scene. The cloth is the one of
-//! bench/cloth.toml. Run with `cargo bench -p sprung --bench step`.
+//! bench/cloth.toml. Run with `cargo bench -p sprung-bench --bench step`.
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use sprung::forces::{Force, ForceContext, Gravity, SpringForces};
