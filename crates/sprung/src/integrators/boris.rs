@@ -21,7 +21,7 @@ use super::{Finite, Integrator, IntegratorKind, System, axpy, scratch};
 use crate::error::Result;
 use crate::parallel;
 use crate::real::{Real, Vec3, Vector3};
-use crate::state::{State, VelocityLayout};
+use crate::state::State;
 
 /// The Boris pusher (drift–kick–drift).
 #[derive(Debug, Default)]
@@ -48,12 +48,6 @@ fn rotate<R: Real>(v: Vec3<R>, t: Vec3<R>) -> Vec3<R> {
 impl<R: Real> Integrator<R> for Boris<R> {
     fn kind(&self) -> IntegratorKind {
         IntegratorKind::Boris
-    }
-
-    fn start(&mut self, _sys: &mut System<R>, state: &mut State<R>, _dt: R) {
-        state.layout = VelocityLayout::WholeStep;
-        state.x_prev.clear();
-        self.fresh = false;
     }
 
     fn step(&mut self, sys: &mut System<R>, state: &mut State<R>, dt: R, damping: R) -> Finite {
@@ -89,17 +83,7 @@ impl<R: Real> Integrator<R> for Boris<R> {
         Finite::Unchecked
     }
 
-    fn velocity(&mut self, _sys: &mut System<R>, state: &State<R>, _dt: R, out: &mut [Vec3<R>]) {
-        out.copy_from_slice(&state.v);
-    }
-
-    fn add_velocity(&mut self, state: &mut State<R>, i: usize, dv: Vec3<R>, _dt: R) {
-        state.v[i] += dv;
-        self.fresh = false;
-    }
-
-    fn teleport(&mut self, state: &mut State<R>, i: usize, d: Vec3<R>) {
-        state.x[i] += d;
+    fn invalidate(&mut self) {
         self.fresh = false;
     }
 

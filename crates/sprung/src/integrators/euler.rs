@@ -1,63 +1,63 @@
-//! Forward (explicit) Euler (physics.md §2): p += v·dt; v += a(p_old, v_old)·dt.
-//! Order 1. On an undamped oscillator each step multiplies the energy by 1 + ω²dt²: it
-//! always gains energy, which is why it is here — to show it.
+//! Forward Euler and symplectic (semi-implicit) Euler (physics.md §2), one implementation:
+//! they differ only in whether the position moves with the old velocity or the new one.
+//!
+//! - Forward (explicit) Euler: p += v·dt; v += a(p_old, v_old)·dt. Order 1. On an undamped
+//!   oscillator each step multiplies the energy by 1 + ω²dt²: it always gains energy, which
+//!   is why it is here — to show it.
+//! - Symplectic Euler: v += a(p)·dt; p += v_new·dt. Order 1, symplectic: on an oscillator the
+//!   energy error oscillates (amplitude about ω·dt/2 of the energy) and stays bounded for
+//!   ω·dt < 2; beyond that it blows up.
+//!
+//! Both store whole-step velocities, so impulses, teleports and changes of dt are the
+//! trait's defaults.
 
 use super::{Finite, FusedUpdate, Integrator, IntegratorKind, System, axpy, scratch};
-use crate::error::Result;
 use crate::parallel;
 use crate::real::{Real, Vec3};
-use crate::state::{State, VelocityLayout};
+use crate::state::State;
 
-/// Forward Euler.
+/// The Euler pair: forward Euler when `SYMPLECTIC` is false, symplectic Euler when true.
 #[derive(Debug, Default)]
-pub struct Euler<R: Real> {
+pub struct EulerMethod<R: Real, const SYMPLECTIC: bool> {
     a: Vec<Vec3<R>>,
 }
 
-impl<R: Real> Integrator<R> for Euler<R> {
-    fn kind(&self) -> IntegratorKind {
-        IntegratorKind::Euler
-    }
+/// Forward Euler.
+pub type Euler<R> = EulerMethod<R, false>;
 
-    fn start(&mut self, _sys: &mut System<R>, state: &mut State<R>, _dt: R) {
-        state.layout = VelocityLayout::WholeStep;
-        state.x_prev.clear();
+/// Symplectic Euler.
+pub type SymplecticEuler<R> = EulerMethod<R, true>;
+
+impl<R: Real, const SYMPLECTIC: bool> Integrator<R> for EulerMethod<R, SYMPLECTIC> {
+    fn kind(&self) -> IntegratorKind {
+        if SYMPLECTIC {
+            IntegratorKind::SymplecticEuler
+        } else {
+            IntegratorKind::Euler
+        }
     }
 
     fn step(&mut self, sys: &mut System<R>, state: &mut State<R>, dt: R, damping: R) -> Finite {
         let State { t, x, v, .. } = state;
-        let update = FusedUpdate::Euler { dt, damping };
+        let update = if SYMPLECTIC {
+            FusedUpdate::SymplecticEuler { dt, damping }
+        } else {
+            FusedUpdate::Euler { dt, damping }
+        };
         let fused = sys.fused_step(*t, x, v, &mut self.a, update);
         if let Some(bad) = fused {
             return Finite::Checked(bad);
         }
         scratch(&mut self.a, state.len());
         sys.acceleration(state.t, &state.x, &state.v, &mut self.a);
-        axpy(&mut state.x, &state.v, dt);
+        if !SYMPLECTIC {
+            axpy(&mut state.x, &state.v, dt);
+        }
         let a = &self.a;
         parallel::for_each(&mut state.v, |i, vi| *vi = *vi * damping + a[i] * dt);
+        if SYMPLECTIC {
+            axpy(&mut state.x, &state.v, dt);
+        }
         Finite::Unchecked
-    }
-
-    fn velocity(&mut self, _sys: &mut System<R>, state: &State<R>, _dt: R, out: &mut [Vec3<R>]) {
-        out.copy_from_slice(&state.v);
-    }
-
-    fn add_velocity(&mut self, state: &mut State<R>, i: usize, dv: Vec3<R>, _dt: R) {
-        state.v[i] += dv;
-    }
-
-    fn teleport(&mut self, state: &mut State<R>, i: usize, d: Vec3<R>) {
-        state.x[i] += d;
-    }
-
-    fn change_dt(
-        &mut self,
-        _sys: &mut System<R>,
-        _state: &mut State<R>,
-        _old: R,
-        _new: R,
-    ) -> Result<()> {
-        Ok(())
     }
 }

@@ -65,20 +65,14 @@ impl<R: Real> Integrator<R> for Leapfrog<R> {
         Finite::Unchecked
     }
 
+    fn invalidate(&mut self) {
+        self.fresh = false;
+    }
+
     fn velocity(&mut self, sys: &mut System<R>, state: &State<R>, dt: R, out: &mut [Vec3<R>]) {
         self.ensure_acceleration(sys, state);
         let (a, v, h) = (&self.a, &state.v, dt * R::lit(0.5));
         parallel::for_each(out, |i, o| *o = v[i] + a[i] * h);
-    }
-
-    fn add_velocity(&mut self, state: &mut State<R>, i: usize, dv: Vec3<R>, _dt: R) {
-        state.v[i] += dv;
-        self.fresh = false;
-    }
-
-    fn teleport(&mut self, state: &mut State<R>, i: usize, d: Vec3<R>) {
-        state.x[i] += d;
-        self.fresh = false;
     }
 
     fn change_dt(

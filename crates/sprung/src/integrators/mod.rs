@@ -10,15 +10,13 @@ mod boris;
 mod euler;
 mod leapfrog;
 mod rk4;
-mod symplectic_euler;
 mod velocity_verlet;
 mod verlet;
 
 pub use boris::Boris;
-pub use euler::Euler;
+pub use euler::{Euler, EulerMethod, SymplecticEuler};
 pub use leapfrog::Leapfrog;
 pub use rk4::Rk4;
-pub use symplectic_euler::SymplecticEuler;
 pub use velocity_verlet::VelocityVerlet;
 pub use verlet::Verlet;
 
@@ -27,7 +25,7 @@ use crate::forces::{ControlForce, Force, ForceContext};
 use crate::model::Model;
 use crate::parallel;
 use crate::real::{Real, Vec3, Vector3, vec3_from};
-use crate::state::State;
+use crate::state::{State, VelocityLayout};
 
 /// The integrators by name.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -325,7 +323,13 @@ pub trait Integrator<R: Real>: Send + Sync {
 
     /// Takes `state.x` and whole-step velocities in `state.v` and builds what this
     /// integrator stores (leapfrog: the staggered velocity; verlet: the previous positions).
-    fn start(&mut self, sys: &mut System<R>, state: &mut State<R>, dt: R);
+    /// The default is for integrators that store whole-step velocities: nothing to build
+    /// but forgetting what was cached ([`invalidate`](Self::invalidate)).
+    fn start(&mut self, _sys: &mut System<R>, state: &mut State<R>, _dt: R) {
+        state.layout = VelocityLayout::WholeStep;
+        state.x_prev.clear();
+        self.invalidate();
+    }
 
     /// Advances positions and stored velocities by `dt` from time `state.t` (the world then
     /// advances `state.t`). `damping` is the velocity factor c of this step (1 = none),
@@ -333,23 +337,41 @@ pub trait Integrator<R: Real>: Send + Sync {
     /// non-finite values on the way.
     fn step(&mut self, sys: &mut System<R>, state: &mut State<R>, dt: R, damping: R) -> Finite;
 
-    /// Writes the whole-step velocity at `state.t` into `out` (physics.md §2).
-    fn velocity(&mut self, sys: &mut System<R>, state: &State<R>, dt: R, out: &mut [Vec3<R>]);
+    /// Forgets what it keeps from the last step's force evaluation (an acceleration, a
+    /// velocity change), because positions or velocities changed since. Default: nothing
+    /// kept.
+    fn invalidate(&mut self) {}
+
+    /// Writes the whole-step velocity at `state.t` into `out` (physics.md §2). Default:
+    /// `state.v` is the whole-step velocity.
+    fn velocity(&mut self, _sys: &mut System<R>, state: &State<R>, _dt: R, out: &mut [Vec3<R>]) {
+        out.copy_from_slice(&state.v);
+    }
 
     /// Changes particle `i`'s whole-step velocity by `dv` (an impulse J/m, physics.md §5).
-    fn add_velocity(&mut self, state: &mut State<R>, i: usize, dv: Vec3<R>, dt: R);
+    /// Default: `state.v` is the whole-step velocity.
+    fn add_velocity(&mut self, state: &mut State<R>, i: usize, dv: Vec3<R>, _dt: R) {
+        state.v[i] += dv;
+        self.invalidate();
+    }
 
     /// Moves particle `i` by `d`, keeping its velocity (a teleport, physics.md §5).
-    fn teleport(&mut self, state: &mut State<R>, i: usize, d: Vec3<R>);
+    fn teleport(&mut self, state: &mut State<R>, i: usize, d: Vec3<R>) {
+        state.x[i] += d;
+        self.invalidate();
+    }
 
     /// Changes the step from `old` to `new` keeping positions and whole-step velocities.
+    /// Default: nothing stored depends on dt.
     fn change_dt(
         &mut self,
-        sys: &mut System<R>,
-        state: &mut State<R>,
-        old: R,
-        new: R,
-    ) -> Result<()>;
+        _sys: &mut System<R>,
+        _state: &mut State<R>,
+        _old: R,
+        _new: R,
+    ) -> Result<()> {
+        Ok(())
+    }
 }
 
 /// Whether a force is the model's springs (summed last, and fused with the update).

@@ -2,10 +2,9 @@
 //! step; order 4; not symplectic (its energy error drifts slowly downward on an oscillator).
 
 use super::{Finite, Integrator, IntegratorKind, System, scratch};
-use crate::error::Result;
 use crate::parallel;
 use crate::real::{Real, Vec3};
-use crate::state::{State, VelocityLayout};
+use crate::state::State;
 
 /// RK4.
 #[derive(Debug, Default)]
@@ -20,11 +19,6 @@ pub struct Rk4<R: Real> {
 impl<R: Real> Integrator<R> for Rk4<R> {
     fn kind(&self) -> IntegratorKind {
         IntegratorKind::Rk4
-    }
-
-    fn start(&mut self, _sys: &mut System<R>, state: &mut State<R>, _dt: R) {
-        state.layout = VelocityLayout::WholeStep;
-        state.x_prev.clear();
     }
 
     fn step(&mut self, sys: &mut System<R>, state: &mut State<R>, dt: R, damping: R) -> Finite {
@@ -87,27 +81,5 @@ impl<R: Real> Integrator<R> for Rk4<R> {
             *v = (*v + (dv[i] + a[i]) * sixth) * damping;
         });
         Finite::Unchecked
-    }
-
-    fn velocity(&mut self, _sys: &mut System<R>, state: &State<R>, _dt: R, out: &mut [Vec3<R>]) {
-        out.copy_from_slice(&state.v);
-    }
-
-    fn add_velocity(&mut self, state: &mut State<R>, i: usize, dv: Vec3<R>, _dt: R) {
-        state.v[i] += dv;
-    }
-
-    fn teleport(&mut self, state: &mut State<R>, i: usize, d: Vec3<R>) {
-        state.x[i] += d;
-    }
-
-    fn change_dt(
-        &mut self,
-        _sys: &mut System<R>,
-        _state: &mut State<R>,
-        _old: R,
-        _new: R,
-    ) -> Result<()> {
-        Ok(())
     }
 }

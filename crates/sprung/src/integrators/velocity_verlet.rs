@@ -3,10 +3,9 @@
 //! A velocity-dependent force sees the predicted velocity v + a·dt at the new positions.
 
 use super::{Finite, Integrator, IntegratorKind, System, scratch};
-use crate::error::Result;
 use crate::parallel;
 use crate::real::{Real, Vec3};
-use crate::state::{State, VelocityLayout};
+use crate::state::State;
 
 /// Velocity Verlet.
 #[derive(Debug, Default)]
@@ -20,12 +19,6 @@ pub struct VelocityVerlet<R: Real> {
 impl<R: Real> Integrator<R> for VelocityVerlet<R> {
     fn kind(&self) -> IntegratorKind {
         IntegratorKind::VelocityVerlet
-    }
-
-    fn start(&mut self, _sys: &mut System<R>, state: &mut State<R>, _dt: R) {
-        state.layout = VelocityLayout::WholeStep;
-        state.x_prev.clear();
-        self.fresh = false;
     }
 
     fn step(&mut self, sys: &mut System<R>, state: &mut State<R>, dt: R, damping: R) -> Finite {
@@ -64,27 +57,7 @@ impl<R: Real> Integrator<R> for VelocityVerlet<R> {
         Finite::Unchecked
     }
 
-    fn velocity(&mut self, _sys: &mut System<R>, state: &State<R>, _dt: R, out: &mut [Vec3<R>]) {
-        out.copy_from_slice(&state.v);
-    }
-
-    fn add_velocity(&mut self, state: &mut State<R>, i: usize, dv: Vec3<R>, _dt: R) {
-        state.v[i] += dv;
+    fn invalidate(&mut self) {
         self.fresh = false;
-    }
-
-    fn teleport(&mut self, state: &mut State<R>, i: usize, d: Vec3<R>) {
-        state.x[i] += d;
-        self.fresh = false;
-    }
-
-    fn change_dt(
-        &mut self,
-        _sys: &mut System<R>,
-        _state: &mut State<R>,
-        _old: R,
-        _new: R,
-    ) -> Result<()> {
-        Ok(())
     }
 }
