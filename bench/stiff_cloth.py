@@ -2,6 +2,7 @@
 
     python3 bench/stiff_cloth.py [--sizes 64,128,256] [--engines sprung,jolt,newton]
     python3 bench/stiff_cloth.py --quick        # sizes 8,16, 10 frames: a smoke test
+    python3 bench/stiff_cloth.py --self-test    # the scene, strain and rows against closed forms
 
 Runs sprung (target/release/sprung bench stiff-cloth ...), Jolt (bench/peers/jolt.py: its
 WebAssembly build in Node.js) and Newton (bench/peers/newton_stiff.py: SolverXPBD, SolverVBD,
@@ -679,5 +680,99 @@ def main() -> int:
     return 0
 
 
+def self_test() -> int:
+    """`python3 bench/stiff_cloth.py --self-test`: the scene, the strain measure, the blow-up
+    rule, the sprung error rows and the CSV, checked against closed forms; prints
+    'N passed, M failed' and exits non-zero on a failure."""
+    import tempfile
+
+    import numpy as np
+
+    global CFG
+    cfg = CFG = load_config()
+    h = float(cfg["spacing"])
+    results = []
+
+    def check(name, cond, detail=""):
+        results.append(bool(cond))
+        if not cond:
+            print(f"FAIL {name} {detail}", file=sys.stderr)
+
+    for n in range(3, 10):
+        a, b, rest, comp, fam = constraints(n, cfg)
+        counts = [int((fam == f).sum()) for f in range(3)]
+        check(f"counts n={n}", counts == [2 * n * (n - 1), 2 * (n - 1) ** 2, 2 * n * (n - 2)], counts)
+        pairs = {(min(x, y), max(x, y)) for x, y in zip(a.tolist(), b.tolist())}
+        check(f"no repeated pair n={n}", len(pairs) == a.size)
+        want = {0: h, 1: h * math.sqrt(2.0), 2: 2 * h}
+        check(f"rest lengths n={n}", all(np.allclose(rest[fam == f], L, rtol=1e-12) for f, L in want.items()))
+        check(f"compliances n={n}", np.all(comp[fam == 2] == cfg["constraints"]["bending"]["compliance"])
+              and np.all(comp[fam < 2] == 0.0))
+    n = 6
+    x = grid(n, cfg)
+    mx, mean, finite = structural_strain(x, n, cfg)
+    check("rest grid: zero strain", finite and abs(mx) < 1e-12 and abs(mean) < 1e-12, (mx, mean))
+    mx, mean, _ = structural_strain(1.5 * x, n, cfg)
+    check("grid scaled 1.5: strain 0.5", abs(mx - 0.5) < 1e-12 and abs(mean - 0.5) < 1e-12, (mx, mean))
+    y = x.copy()
+    y[n * n - 1, 0] += h  # corner (n-1, n-1) one spacing further along x
+    mx, mean, _ = structural_strain(y, n, cfg)
+    edges = 2 * n * (n - 1)  # its edge along i doubles (strain 1), along j becomes sqrt(2) h
+    check("one corner moved: max 1", abs(mx - 1.0) < 1e-12, mx)
+    check("one corner moved: mean", abs(mean - math.sqrt(2.0) / edges) < 1e-12, (mean, math.sqrt(2.0) / edges))
+    check("strain 100 % is not a blow-up, above it is", blew_up(1.0, 0.0, True, cfg) is None
+          and blew_up(1.0 + 1e-9, 0.0, True, cfg) and blew_up(-1.0 - 1e-9, 0.0, True, cfg))
+    y[n * n - 1, 0] += 0.5 * h
+    r = result_row("e", "1", "s", n, 20, 1, 1, seconds=1.8, frames=180, x=y, cfg=cfg)
+    check("strain 150 %: blew up", r["status"] == BLEW_UP and "max strain 1.5" in r["notes"], r)
+    check("ms per frame", r["ms_per_frame"] == 10.0, r["ms_per_frame"])
+    y[3, 1] = float("nan")
+    r = result_row("e", "1", "s", n, 20, 1, 1, seconds=1.0, frames=180, x=y, cfg=cfg)
+    check("NaN: blew up", r["status"] == BLEW_UP and r["max_strain"] is None and "non-finite" in r["notes"], r)
+    c = {"substeps": 20, "iterations": 1, "threads": 2, "tethers": "on", "solver": "xpbd, tethers on"}
+    r = Sprung("/nonexistent/sprung", build=False).run(c, 64, 180, "f32", 60)
+    check("missing sprung: error row", r["status"] == ERROR and "not found" in r["notes"]
+          and r["solver"] == "xpbd, tethers on" and r["threads"] == 2, r)
+    with tempfile.TemporaryDirectory() as tmp:
+        fake = Path(tmp) / "sprung"
+        fake.write_text("#!/bin/sh\n[ \"$1\" = --version ] && { echo 'sprung 0.1.0'; exit 0; }\n"
+                        "echo \"error: unrecognized subcommand 'stiff-cloth'\" >&2\n"
+                        "echo \"For more information, try '--help'.\" >&2\nexit 2\n")
+        fake.chmod(0o755)
+        r = Sprung(str(fake), build=False).run(c, 64, 180, "f32", 60)
+        check("failing sprung: its message", r["status"] == ERROR and r["version"] == "0.1.0"
+              and "exit status 2: error: unrecognized subcommand 'stiff-cloth'" in r["notes"]
+              and "--tethers on" in r["notes"], r)
+        good = Path(tmp) / "sprung-ok"
+        row = {"engine": "sprung", "version": "0.2.0", "solver": "xpbd", "n": 64, "substeps": 20,
+               "iterations": 1, "threads": 2, "ms_per_frame": 1.5, "max_strain": 0.01,
+               "mean_strain": 0.001, "status": "ok", "notes": ""}
+        good.write_text(f"#!/bin/sh\necho '{json.dumps(row)}'\n")
+        good.chmod(0o755)
+        r = Sprung(str(good), build=False).run(c, 64, 180, "f32", 60)
+        check("sprung's row adopted", r["status"] == OK and r["ms_per_frame"] == 1.5
+              and r["solver"] == "xpbd, tethers on", r)
+        row.update(max_strain=2.0)
+        good.write_text(f"#!/bin/sh\necho '{json.dumps(row)}'\n")
+        r = Sprung(str(good), build=False).run(c, 64, 180, "f32", 60)
+        check("sprung's 200 % strain: blew up", r["status"] == BLEW_UP, r)
+        runs = [dict(row, status=OK, ms_per_frame=v, max_strain=0.01) for v in (3.0, 2.0)]
+        best = keep_fastest(runs)
+        check("fastest kept", best["ms_per_frame"] == 2.0 and "fastest of 2 runs (3, 2 ms/frame)" in best["notes"],
+              best)
+        path = Path(tmp) / "stiff_cloth.csv"
+        write_csv(path, runs[:1] + [dict(row, n=128)])
+        with open(path, newline="") as f:
+            got = list(csv.reader(f))
+        check("csv columns", got[0] == COLUMNS and len(got) == 3, got[0])
+        check("csv reads back", [int(r["n"]) for r in load_csv(path)] == [64, 128])
+    failed = results.count(False)
+    print(f"{len(results) - failed} passed, {failed} failed")
+    return 1 if failed else 0
+
+
 if __name__ == "__main__":
+    if "--self-test" in sys.argv[1:]:
+        err = C.bootstrap(PACKAGES)  # numpy, inside bench/.venv
+        sys.exit(1 if err else self_test())
     sys.exit(main())

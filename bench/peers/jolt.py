@@ -7,8 +7,9 @@ bench/stiff_cloth.toml as one soft body.
 Install: the first run copies bench/peers/jolt/package.json and package-lock.json (jolt-physics
 pinned at 1.1.0) into bench/.jolt and runs `npm ci` there (again whenever the lock file
 changes). Jolt's code is never committed. The multithreaded loader is checked for the
-unparenthesised `await import("node:worker_threads").workerData`, which makes it hang in
-Node (the property access binds to the promise, so the workers never see "em-pthread");
+unparenthesised `await import("node:worker_threads").workerData`, which keeps it from
+starting in Node (the property is read from the promise, so the workers never see
+"em-pthread"; Node 20 ends with status 13, an unsettled top-level await, at the first step);
 where it is found, a patched copy of the package's dist/ goes into bench/.jolt/patched/ and is
 loaded instead, said in the row's notes.
 
