@@ -240,6 +240,12 @@ def configs(engines: list[str], cfg: dict) -> list[dict]:
                                 "solver": f"SoftBody {b['build']} {how}",
                                 "args": ["--build", b["build"], "--threads", str(b["threads"]),
                                          "--constraints", how]})
+            for b in j.get("tether_runs", []):
+                out.append({"engine": "jolt", "substeps": int(j["substeps"]),
+                            "iterations": int(j["iterations"]), "threads": int(b["threads"]),
+                            "solver": f"SoftBody {b['build']} {b['constraints']} + LRA tethers",
+                            "args": ["--build", b["build"], "--threads", str(b["threads"]),
+                                     "--constraints", b["constraints"], "--tethers", "on"]})
         elif e == "newton":
             for r in cfg.get("newton", {}).get("runs", []):
                 out.append({"engine": "newton", "substeps": int(r["substeps"]),
@@ -430,10 +436,10 @@ def write_md(path: Path, rows: list[dict], machine: str, cfg: dict, frames: int)
     fps = float(cfg["fps"])
     out = [f"# Stiff-cloth benchmark: sprung and its peers ({machine})", "",
            f"The cloth of `bench/stiff_cloth.toml`: n x n particles {float(cfg['spacing']) * 100:g} cm "
-           f"apart, {float(cfg['mass']):g} kg each, flat, two corners pinned; structural and shear "
-           f"compliance {cfg['constraints']['structural']['compliance']:g} and "
-           f"{cfg['constraints']['shear']['compliance']:g}, bending (i to i+2) "
-           f"{cfg['constraints']['bending']['compliance']:g} m/N; {frames} frames at {fps:g} Hz from "
+           f"apart, {float(cfg['mass']):g} kg each, flat, two corners pinned; compliance "
+           f"{cfg['constraints']['structural']['compliance']:g} (structural), "
+           f"{cfg['constraints']['shear']['compliance']:g} (shear) and "
+           f"{cfg['constraints']['bending']['compliance']:g} m/N (bending, i to i+2); {frames} frames at {fps:g} Hz from "
            "rest. Per cell: ms per frame (every substep and iteration), then the maximum structural "
            "strain (L − l)/l after the last frame. Configuration: engine, solver, substeps x "
            "iterations per frame, threads. See `bench/README.md` for what each engine runs.", ""]
@@ -471,6 +477,9 @@ def write_md(path: Path, rows: list[dict], machine: str, cfg: dict, frames: int)
 
 
 def write_png(path: Path, rows: list[dict], machine: str, frames: int) -> str | None:
+    """Two panels against n: ms per frame (a cross where the run blew up: its time still
+    counts) and max strain (blown-up runs as crosses along the top, side by side); the
+    configurations with no measurement at all (errors, skips) are named under the legend."""
     try:
         import matplotlib
 
@@ -480,54 +489,70 @@ def write_png(path: Path, rows: list[dict], machine: str, frames: int) -> str | 
         return f"no stiff_cloth.png: matplotlib unavailable ({e})"
     rows = sorted_rows(rows)
     labels = list(dict.fromkeys(label(r) for r in rows))
-    fig, (ax_t, ax_s) = plt.subplots(1, 2, figsize=(13, 5.5), dpi=110)
-    blown = []
+    fig, (ax_t, ax_s) = plt.subplots(1, 2, figsize=(13, 6), dpi=110)
+    blown, missing = [], []
+    timed = [lab for lab in labels if any(label(r) == lab and num(r.get("ms_per_frame")) for r in rows)]
     for k, lab in enumerate(labels):
         mine = [r for r in rows if label(r) == lab]
-        ok = sorted((int(r["n"]), num(r["ms_per_frame"]), num(r["max_strain"]))
-                    for r in mine if r.get("status") == OK and num(r.get("ms_per_frame")))
         sprung = lab.startswith("sprung")
-        style = dict(linestyle="-" if sprung else "--", marker="o", linewidth=2.2 if sprung else 1.4)
+        style = dict(linestyle="-" if sprung else "--", linewidth=2.2 if sprung else 1.4)
         color = f"C{k % 10}"
-        if ok:
-            ns, ms, st = zip(*ok)
-            ax_t.plot(ns, ms, color=color, label=lab, **style)
-            ax_s.plot(ns, [max(s, 1e-7) for s in st], color=color, label=lab, **style)
+        times = sorted((int(r["n"]), num(r["ms_per_frame"]), r.get("status") == OK)
+                       for r in mine if num(r.get("ms_per_frame")))
+        if not times:
+            why = sorted({str(r.get("status")) for r in mine})
+            missing.append(f"{lab} ({', '.join(why)})")
+            continue
+        ns, ms, ok = zip(*times)
+        ax_t.plot(ns, ms, color=color, label=lab, **style)
+        ax_t.plot([a for a, o in zip(ns, ok) if o], [b for b, o in zip(ms, ok) if o], "o", color=color)
+        ax_t.plot([a for a, o in zip(ns, ok) if not o], [b for b, o in zip(ms, ok) if not o], "x",
+                  color=color, markersize=9, mew=2.2)
+        good = sorted((int(r["n"]), num(r["max_strain"])) for r in mine
+                      if r.get("status") == OK and num(r.get("max_strain")) is not None)
+        if good:
+            gn, gs = zip(*good)
+            ax_s.plot(gn, [max(v, 1e-7) for v in gs], marker="o", color=color, **style)
+        slot = timed.index(lab) - (len(timed) - 1) / 2
         for r in mine:
             if r.get("status") == BLEW_UP:
-                blown.append((int(r["n"]), color, lab))
-    ax_t.set_xscale("log", base=2)
-    ax_t.set_yscale("log")
-    ax_t.set_xlabel("n (cloth of n x n particles)")
-    ax_t.set_ylabel("ms per frame (all substeps)")
-    ax_t.set_title("time per frame")
-    ax_s.set_xscale("log", base=2)
-    ax_s.set_yscale("log")
-    ax_s.set_xlabel("n (cloth of n x n particles)")
-    ax_s.set_ylabel("max structural strain after the last frame")
-    ax_s.set_title("max strain (x at the top: blew up)")
+                blown.append((int(r["n"]) * 1.035 ** slot, color))
+    limit = float(CFG.get("check", {}).get("blowup_strain", 1.0)) if CFG else 1.0
+    top = limit * 1.6
     if blown:
-        top = ax_s.get_ylim()[1] if ax_s.lines else 1.0
-        for n, color, lab in blown:
-            ax_s.plot([n], [top], marker="x", markersize=11, mew=2.5, color=color, linestyle="none",
-                      label=f"{lab}: blew up" if lab not in [b[2] for b in blown[:blown.index((n, color, lab))]] else None)
+        xs, cs = zip(*blown)
+        ax_s.scatter(xs, [top] * len(xs), marker="x", s=80, linewidths=2.2, c=list(cs), zorder=3)
+    ax_s.axhline(limit, color="0.4", linewidth=0.8, linestyle=":")
+    ax_s.text(0.01, limit, f" {limit:.0%}: blew up above", transform=ax_s.get_yaxis_transform(),
+              va="bottom", fontsize=8, color="0.3")
+    ax_t.set_yscale("log")
+    ax_t.set_ylabel("ms per frame (all substeps; x: the run blew up)")
+    ax_t.set_title("time per frame")
+    ax_s.set_yscale("log")
+    lo = min([num(r["max_strain"]) for r in rows if r.get("status") == OK and num(r.get("max_strain"))]
+             or [1e-2])
+    ax_s.set_ylim(max(lo / 2, 1e-7), top * 1.6)
+    ax_s.set_ylabel("max structural strain after the last frame")
+    ax_s.set_title("max strain (x along the top: blew up)")
     sizes = sorted({int(r["n"]) for r in rows})
     for ax in (ax_t, ax_s):
+        ax.set_xscale("log", base=2)
+        ax.set_xlabel("n (cloth of n x n particles)")
         ax.grid(True, which="both", alpha=0.3)
         if sizes:
             ax.set_xticks(sizes)
             ax.set_xticklabels([f"{n}" for n in sizes])
             ax.set_xlim(sizes[0] / 1.3, sizes[-1] * 1.3)
-    handles, names = [], []
-    for ax in (ax_t, ax_s):
-        for h, nm in zip(*ax.get_legend_handles_labels()):
-            if nm not in names:
-                handles.append(h)
-                names.append(nm)
+    handles, names = ax_t.get_legend_handles_labels()
+    rows_of_legend = (len(names) + 2) // 3 + (1 if missing else 0)
     if handles:
-        fig.legend(handles, names, fontsize=8, loc="lower center", ncol=3, frameon=False)
+        fig.legend(handles, names, fontsize=8, loc="lower center", ncol=3, frameon=False,
+                   bbox_to_anchor=(0.5, 0.03 if missing else 0.0))
+    if missing:
+        fig.text(0.5, 0.005, "no measurement: " + "; ".join(missing), ha="center", va="bottom",
+                 fontsize=7.5, color="0.3", wrap=True)
     fig.suptitle(f"Stiff cloth (bench/stiff_cloth.toml, {frames} frames at 60 Hz), {machine}")
-    fig.tight_layout(rect=(0, 0.06 + 0.035 * ((len(names) + 2) // 3), 1, 1))
+    fig.tight_layout(rect=(0, 0.05 + 0.033 * rows_of_legend, 1, 1))
     buf = io.BytesIO()
     fig.savefig(buf, format="png")
     plt.close(fig)
@@ -605,6 +630,8 @@ def parse_args():
     ap.add_argument("--sprung", default=str(SPRUNG), help="the sprung binary (default $CARGO_TARGET_DIR/release/sprung, else target/release/sprung)")
     ap.add_argument("--no-build", action="store_true", help="never run cargo build for a missing sprung")
     ap.add_argument("--fresh", action="store_true", help="drop the rows already in stiff_cloth.csv")
+    ap.add_argument("--report-only", action="store_true",
+                    help="run nothing: rewrite stiff_cloth.md and stiff_cloth.png from stiff_cloth.csv")
     args = ap.parse_args()
     cfg = load_config(args.config)
     if args.quick:
@@ -639,6 +666,11 @@ def main() -> int:
     out.mkdir(parents=True, exist_ok=True)
     timeout = float(cfg.get("budget", {}).get("timeout_per_run", 900))
     rows = [] if args.fresh else load_csv(out / "stiff_cloth.csv")
+    if args.report_only:
+        write_md(out / "stiff_cloth.md", rows, machine, cfg, args.frames)
+        why = write_png(out / "stiff_cloth.png", rows, machine, args.frames)
+        log(why or f"wrote {out / 'stiff_cloth.md'} and stiff_cloth.png from {len(rows)} rows")
+        return 0
 
     def put(r: dict) -> None:
         k = key(r)

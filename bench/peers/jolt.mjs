@@ -14,7 +14,8 @@
 // shear and distance-bend constraints from the faces). Jolt's soft-body solver is XPBD with
 // substeps: SoftBodyCreationSettings.mNumIterations substeps per physics step, each one
 // integrating then applying every constraint once. No collisions (no other body, vertex
-// radius 0), no damping, no sleeping.
+// radius 0), no damping, no sleeping. With spec.tethers: long-range attachments (LRA) from
+// every free vertex to its nearest pin, at most its initial distance away.
 
 import { readFileSync, writeFileSync } from "node:fs";
 import { pathToFileURL } from "node:url";
@@ -103,6 +104,17 @@ async function main() {
       }
       shared.CalculateEdgeLengths();
       built = "mEdgeConstraints from the toml";
+    }
+    if (spec.tethers) {
+      // long-range attachments (Jolt's tethers): |x_free - x_pin| <= its initial distance
+      const pairs = i32(spec.tethers.pairs);
+      const dist = f32(spec.tethers.distances);
+      for (let t = 0; t < dist.length; t++) {
+        const lra = new Jolt.SoftBodySharedSettingsLRA(pairs[2 * t], pairs[2 * t + 1], dist[t]);
+        shared.mLRAConstraints.push_back(lra);
+        Jolt.destroy(lra);
+      }
+      built += ` + ${shared.mLRAConstraints.size()} LRA tethers`;
     }
     // what Jolt holds: edge constraints by compliance, dihedral bends, LRA
     const byCompliance = {};

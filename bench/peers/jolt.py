@@ -21,7 +21,9 @@ CreateConstraints with those three compliances (`--constraints CreateConstraints
 chooses the edges; the row's notes give the counts it made). Optimize(), then a soft body with
 mNumIterations = substeps (Jolt's soft-body "iterations" are substeps: each one integrates and
 applies every constraint once, so 20 is the peers' 20 substeps x 1 iteration), no damping, no
-sleeping, vertex radius 0, no other bodies. Each frame is JoltInterface.Step(1/60, 1).
+sleeping, vertex radius 0, no other bodies. `--tethers on` adds Jolt's long-range attachments
+(mLRAConstraints) from every free vertex to its nearest pin, at most its initial distance:
+Jolt's counterpart of sprung's tethers. Each frame is JoltInterface.Step(1/60, 1).
 Timed: the `frames` frames of a fresh body, after warm-up frames on a separate world (which
 also give the pace for the time budget); building is not timed. The final vertex positions
 come back as f32 and the strains are computed here, as for every engine.
@@ -64,6 +66,8 @@ def extra(ap):
     ap.add_argument("--build", choices=sorted(LOADERS), default="wasm", help="which jolt-physics build")
     ap.add_argument("--threads", type=int, default=1, help="threads (multithreaded build: workers = threads - 1)")
     ap.add_argument("--constraints", choices=["edges", "CreateConstraints"], default="edges")
+    ap.add_argument("--tethers", choices=["on", "off"], default="off",
+                    help="on: LRA constraints from each free vertex to its nearest pin")
 
 
 def install() -> str | None:
@@ -118,11 +122,24 @@ def faces(n: int):
     return np.stack([np.stack([v00, v11, v10], 1), np.stack([v00, v01, v11], 1)], 1).reshape(-1, 3)
 
 
+def tethers(n: int, cfg: dict):
+    """(pin, vertex) pairs, one per free vertex to its nearest pin, and the initial distance
+    (Jolt's LRA: the vertex may come no further from the pin than that)."""
+    import numpy as np
+
+    x = S.grid(n, cfg)
+    pins = np.array(S.pin_indices(n, cfg))
+    free = np.setdiff1d(np.arange(n * n), pins)
+    d = np.linalg.norm(x[free][:, None, :] - x[pins][None, :, :], axis=2)
+    near = d.argmin(axis=1)
+    return np.stack([pins[near], free], 1), d[np.arange(free.size), near]
+
+
 def main() -> int:
     args, cfg = S.peer_args("The stiff cloth in Jolt Physics (WebAssembly, Node.js).", extra)
     jc = cfg.get("jolt", {})
     substeps, iterations = int(jc.get("substeps", 20)), int(jc.get("iterations", 1))
-    solver = f"SoftBody {args.build} {args.constraints}"
+    solver = f"SoftBody {args.build} {args.constraints}" + (" + LRA tethers" if args.tethers == "on" else "")
     base = dict(engine=ENGINE, version=VERSION, solver=solver, substeps=substeps, iterations=iterations,
                 threads=args.threads)
     err = C.bootstrap(PACKAGES)
@@ -176,6 +193,11 @@ def one(n, cfg, args, path, patch_note, base, substeps) -> dict:
                        "shear_compliance": float(cons["shear"]["compliance"]),
                        "bend_compliance": float(cons["bending"]["compliance"])},
         }
+        if args.tethers == "on":
+            pairs, dist = tethers(n, cfg)
+            pairs.astype("<i4").tofile(t / "tethers.i32")
+            dist.astype("<f4").tofile(t / "tethers.f32")
+            spec["tethers"] = {"pairs": str(t / "tethers.i32"), "distances": str(t / "tethers.f32")}
         (t / "spec.json").write_text(json.dumps(spec))
         timeout = float(budget.get("timeout_per_run", 900)) - 30
         node = shutil.which("node") or "node"
