@@ -205,9 +205,9 @@ def peer_args(description: str, extra=None):
     cfg = load_config(args.config)
     if args.quick:
         args.sizes = args.sizes or list(cfg["quick"]["sizes"])
-        args.frames = args.frames or int(cfg["quick"]["frames"])
+        args.frames = int(cfg["quick"]["frames"]) if args.frames is None else args.frames
     args.sizes = args.sizes or list(cfg["sizes"])
-    args.frames = args.frames or int(cfg["frames"])
+    args.frames = int(cfg["frames"]) if args.frames is None else args.frames
     if args.frames < 1:
         ap.error("--frames must be at least 1")
     return args, cfg
@@ -636,12 +636,12 @@ def parse_args():
     cfg = load_config(args.config)
     if args.quick:
         args.sizes = args.sizes or list(cfg["quick"]["sizes"])
-        args.frames = args.frames or int(cfg["quick"]["frames"])
+        args.frames = int(cfg["quick"]["frames"]) if args.frames is None else args.frames
     args.sizes = args.sizes or list(cfg["sizes"])
-    args.frames = args.frames or int(cfg["frames"])
+    args.frames = int(cfg["frames"]) if args.frames is None else args.frames
     if args.frames < 1:
         ap.error("--frames must be at least 1")
-    args.repeats = args.repeats or int(cfg.get("timing", {}).get("repeats", 2))
+    args.repeats = int(cfg.get("timing", {}).get("repeats", 2)) if args.repeats is None else args.repeats
     if args.repeats < 1:
         ap.error("--repeats must be at least 1")
     args.engines = [e.strip() for e in args.engines.split(",") if e.strip()]
