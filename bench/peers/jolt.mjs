@@ -10,7 +10,7 @@
 //
 // The cloth is one soft body (SoftBodySharedSettings): one vertex per particle (inverse mass 0
 // at the pins) and either the toml's edges with their compliances ("edges") or the triangles
-// of the grid and Jolt's CreateConstraints helper ("CreateConstraints": Jolt picks the edges,
+// of the grid and Jolt's own CreateConstraints ("CreateConstraints": Jolt picks the edges,
 // shear and distance-bend constraints from the faces). Jolt's soft-body solver is XPBD with
 // substeps: SoftBodyCreationSettings.mNumIterations substeps per physics step, each one
 // integrating then applying every constraint once. No collisions (no other body, vertex
