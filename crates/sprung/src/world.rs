@@ -19,12 +19,6 @@ use crate::parallel;
 use crate::real::{Real, Vec3, Vector3, to_f64};
 use crate::state::State;
 
-mod energy;
-mod events;
-mod post;
-
-use energy::EnergyAccount;
-
 /// A simulation: model + state + forces + control + integrator.
 pub struct World<R: Real> {
     model: Model<R>,
@@ -63,6 +57,13 @@ macro_rules! system {
         }
     };
 }
+
+// After the macro, which they use.
+mod energy;
+mod events;
+mod post;
+
+use energy::EnergyAccount;
 
 impl<R: Real> World<R> {
     /// A world stepping `model` from `state` (whole-step velocities) with `integrator` and

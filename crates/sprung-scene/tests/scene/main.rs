@@ -8,6 +8,7 @@ mod common;
 mod contact_keys;
 mod errors_references;
 mod errors_values;
+mod evaluations;
 mod fuzz;
 mod physics_keys;
 mod physics_scenes;

@@ -83,6 +83,24 @@ impl<R: Real> Integrator<R> for Boris<R> {
         Finite::Unchecked
     }
 
+    fn set_particle(
+        &mut self,
+        _sys: &mut System<R>,
+        state: &mut State<R>,
+        i: usize,
+        x: Vec3<R>,
+        v: Vec3<R>,
+        _dt: R,
+    ) {
+        state.x[i] = x;
+        state.v[i] = v;
+        // The last velocity change predicts the mid-step velocity; a stage's change is not
+        // one to extrapolate.
+        if let Some(dv) = self.dv.get_mut(i) {
+            *dv = Vec3::<R>::ZERO;
+        }
+    }
+
     fn invalidate(&mut self) {
         self.fresh = false;
     }

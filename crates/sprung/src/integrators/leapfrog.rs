@@ -65,6 +65,20 @@ impl<R: Real> Integrator<R> for Leapfrog<R> {
         Finite::Unchecked
     }
 
+    fn set_particle(
+        &mut self,
+        sys: &mut System<R>,
+        state: &mut State<R>,
+        i: usize,
+        x: Vec3<R>,
+        v: Vec3<R>,
+        dt: R,
+    ) {
+        self.ensure_acceleration(sys, state);
+        state.x[i] = x;
+        state.v[i] = v - self.a[i] * (dt * R::lit(0.5));
+    }
+
     fn invalidate(&mut self) {
         self.fresh = false;
     }

@@ -355,6 +355,26 @@ pub trait Integrator<R: Real>: Send + Sync {
         self.invalidate();
     }
 
+    /// Sets particle `i`'s position to `x` and its whole-step velocity to `v` after a stage
+    /// after integration moved it (a contact, an attachment), with no force evaluation:
+    /// what the integrator keeps from the step's evaluation is reused for that particle,
+    /// and the next step's evaluation sees the new positions. (An exact restart would cost
+    /// one more evaluation per step in every scene with contact; the difference is the
+    /// change of the particle's acceleration over the stage's small displacement, for one
+    /// step.) Default: whole-step velocities stored, nothing to rebuild.
+    fn set_particle(
+        &mut self,
+        _sys: &mut System<R>,
+        state: &mut State<R>,
+        i: usize,
+        x: Vec3<R>,
+        v: Vec3<R>,
+        _dt: R,
+    ) {
+        state.x[i] = x;
+        state.v[i] = v;
+    }
+
     /// Moves particle `i` by `d`, keeping its velocity (a teleport, physics.md §5).
     fn teleport(&mut self, state: &mut State<R>, i: usize, d: Vec3<R>) {
         state.x[i] += d;

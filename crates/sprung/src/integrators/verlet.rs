@@ -101,6 +101,22 @@ impl<R: Real> Integrator<R> for Verlet<R> {
         parallel::for_each(out, |i, o| *o = (x[i] - xp[i]) * inv_dt + a[i] * h);
     }
 
+    fn set_particle(
+        &mut self,
+        sys: &mut System<R>,
+        state: &mut State<R>,
+        i: usize,
+        x: Vec3<R>,
+        v: Vec3<R>,
+        dt: R,
+    ) {
+        self.ensure_acceleration(sys, state, dt);
+        // The whole-step velocity is (p_now − p_old)/dt + a·dt/2 (see `velocity`).
+        state.x[i] = x;
+        state.x_prev[i] = x - v * dt + self.a[i] * (dt * dt * R::lit(0.5));
+        state.v[i] = v;
+    }
+
     fn add_velocity(&mut self, state: &mut State<R>, i: usize, dv: Vec3<R>, dt: R) {
         state.x_prev[i] -= dv * dt;
         self.fresh = false;

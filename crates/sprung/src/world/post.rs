@@ -11,6 +11,7 @@ use crate::collide::resolve::{ContactWork, Outcome, Placed};
 use crate::collide::{Collider, ParticleCollisions, check_keyframes};
 use crate::error::{Error, Result, finite3};
 use crate::forces::interpolate;
+use crate::integrators::System;
 use crate::plasticity::{self, BrokenSpring};
 use crate::real::{Real, Vec3, Vector3, to_f64, vec3_from};
 
@@ -35,6 +36,10 @@ pub(super) struct PostStep<R: Real> {
     broken: Vec<BrokenSpring>,
     creep_scratch: Vec<f64>,
     contact_dissipated: f64,
+    /// Scratch for the attachment stage: whole-step velocities, positions, moved particles.
+    v_scratch: Vec<Vec3<R>>,
+    x_scratch: Vec<Vec3<R>>,
+    touched: Vec<usize>,
 }
 
 impl<R: Real> PostStep<R> {
@@ -200,6 +205,23 @@ impl<R: Real> World<R> {
         self.restart_from_whole_step();
     }
 
+    /// Commits what a stage changed: each `(i, x, v)` sets particle i's position and
+    /// whole-step velocity, reusing the integrator's last force evaluation
+    /// (`Integrator::set_particle`): no evaluation here, so every step costs the
+    /// integrator's own evaluations whatever the stages did.
+    fn set_particles(&mut self, changes: impl Iterator<Item = (usize, Vec3<R>, Vec3<R>)>) {
+        let dt = R::lit(self.dt);
+        let mut any = false;
+        for (i, x, v) in changes {
+            self.integrator
+                .set_particle(&mut system!(self), &mut self.state, i, x, v, dt);
+            any = true;
+        }
+        if any {
+            self.energy.rates = None;
+        }
+    }
+
     fn apply_attachments(&mut self) {
         let (t, dt) = (self.state.t, self.dt);
         let due = |a: &Attached| a.active && a.spec.release.is_some_and(|r| r <= t + 1e-9 * dt);
@@ -230,14 +252,22 @@ impl<R: Real> World<R> {
         }
         // Kinematic moves and releases put energy in from outside: measure it.
         let e0 = (self.track_energy && !moves.is_empty()).then(|| self.energy().total);
-        let mut v = self.velocities();
-        let mut x = self.state.x.clone();
+        let mut v = std::mem::take(&mut self.post.v_scratch);
+        v.resize(self.state.len(), Vec3::<R>::ZERO);
+        self.velocities_into(&mut v);
+        let mut x = std::mem::take(&mut self.post.x_scratch);
+        x.clone_from(&self.state.x);
+        let mut touched = std::mem::take(&mut self.post.touched);
+        touched.clear();
+        let mut released = false;
         for &(k, d) in &moves {
             let a = &mut list[k];
             let i = a.spec.particle;
             x[i] += vec3_from::<R>(d);
+            touched.push(i);
             if due(a) {
                 a.active = false;
+                released = true;
                 self.model.inv_mass[i] = R::one() / self.model.mass[i];
                 if let AttachTarget::Path(keys) = &a.spec.target {
                     let (p0, p1) = (interpolate(keys, t - dt), interpolate(keys, t));
@@ -245,8 +275,15 @@ impl<R: Real> World<R> {
                 }
             }
         }
-        let moved_only = self.join_particles(&mut list, t, dt, &mut x, &mut v);
-        self.set_whole_step(Some(&x), v);
+        let moved_only = self.join_particles(&mut list, t, dt, &mut x, &mut v, &mut touched);
+        if released {
+            // A released particle starts to feel forces (w was 0): its acceleration is new,
+            // so the integrator restarts from whole-step velocities (once, at the release).
+            self.set_whole_step(Some(&x), v.clone());
+        } else {
+            self.set_particles(touched.iter().map(|&i| (i, x[i], v[i])));
+        }
+        (self.post.v_scratch, self.post.x_scratch, self.post.touched) = (v, x, touched);
         if let Some(e0) = e0 {
             self.energy.injected += self.energy().total - e0 - moved_only;
         }
@@ -263,6 +300,7 @@ impl<R: Real> World<R> {
         dt: f64,
         x: &mut [Vec3<R>],
         v: &mut [Vec3<R>],
+        touched: &mut Vec<usize>,
     ) -> f64 {
         let mut lost = 0.0;
         for a in list
@@ -292,6 +330,7 @@ impl<R: Real> World<R> {
             v[i] += vec3_from::<R>((-u * fi).to_array());
             v[j] += vec3_from::<R>((u * fj).to_array());
             lost += 0.5 * u.length_squared() / (wi + wj);
+            touched.extend([i, j]);
         }
         self.energy.dissipated += lost;
         -lost
@@ -340,10 +379,8 @@ impl<R: Real> World<R> {
             dissipated += d;
             injected += i;
         }
-        if w.out.iter().any(|o| o.hit) {
-            let v = w.v.clone();
-            self.set_whole_step(Some(&w.x), v);
-        }
+        let hits = w.out.iter().enumerate().filter(|(_, o)| o.hit);
+        self.set_particles(hits.map(|(i, _)| (i, w.x[i], w.v[i])));
         self.post.work = w;
         self.energy.dissipated += dissipated;
         self.energy.injected += injected;
@@ -352,10 +389,10 @@ impl<R: Real> World<R> {
 
     fn update_topology(&mut self) {
         let broken = plasticity::find_broken(&self.model.springs, &self.state.x);
-        // Whole-step velocities with the forces before the change, kept across it.
-        let v = self.velocities();
-        let mut changed = !broken.is_empty();
-        if changed {
+        // Whole-step velocities with the forces before a spring breaks, kept across it (the
+        // integrator restarts from them: a break is rare, and a whole spring's force goes).
+        let v = (!broken.is_empty()).then(|| self.velocities());
+        if !broken.is_empty() {
             let sp = &self.model.springs;
             for &(s, strain, e) in &broken {
                 let (a, b) = (sp.a[s], sp.b[s]);
@@ -381,10 +418,12 @@ impl<R: Real> World<R> {
         );
         self.post.creep_scratch = scratch;
         if lost > 0.0 {
+            // Creep moves rest lengths by a little each step: the integrator keeps its last
+            // evaluation, and the next one sees the new rest lengths.
             self.energy.dissipated += lost;
-            changed = true;
+            self.energy.rates = None;
         }
-        if changed {
+        if let Some(v) = v {
             self.set_whole_step(None, v);
         }
     }
