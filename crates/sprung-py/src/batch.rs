@@ -15,7 +15,7 @@ use crate::callback::CallbackState;
 use crate::dispatch;
 use crate::errors::{self, StepError};
 use crate::inner::{Checks, Dtype, Inner, flat, signals, step_n};
-use crate::record::{AnyRecording, Recorder};
+use crate::record::{self, AnyRecording, Recorder};
 use crate::world::PyWorld;
 
 /// Independent worlds stepped together in parallel.
@@ -142,15 +142,27 @@ impl PyBatch {
         }
         let mut guards = self.borrow(py)?;
         let mut parts = parts(&mut guards)?;
-        let mut runs: Vec<(Run, Option<StepError>)> = py.detach(|| {
+        // The recordings together must fit in memory (each world checks its own as it starts).
+        let frames = record::frames(steps, record_every);
+        let bytes: u128 = parts
+            .iter_mut()
+            .map(|(inner, _)| dispatch!(&mut **inner, w => record::estimate(w, frames)))
+            .sum();
+        let what = format!("{} worlds", parts.len());
+        record::check_memory(bytes, frames, &what).map_err(|e| errors::step(e, None))?;
+        let started: Vec<Result<Run, StepError>> = py.detach(|| {
             parts
                 .par_iter_mut()
                 .map(|(inner, _)| match &mut **inner {
-                    Inner::F32(w) => (Run::F32(Recorder::start(w, steps, record_every)), None),
-                    Inner::F64(w) => (Run::F64(Recorder::start(w, steps, record_every)), None),
+                    Inner::F32(w) => Recorder::start(w, steps, record_every).map(Run::F32),
+                    Inner::F64(w) => Recorder::start(w, steps, record_every).map(Run::F64),
                 })
                 .collect()
         });
+        let mut runs: Vec<(Run, Option<StepError>)> = Vec::with_capacity(started.len());
+        for (i, r) in started.into_iter().enumerate() {
+            runs.push((r.map_err(|e| errors::step(e, Some(i)))?, None));
+        }
         let finished = |runs: &[(Run, Option<StepError>)]| {
             runs.iter().all(|(r, e)| {
                 e.is_some()

@@ -94,7 +94,10 @@ impl<R: PyReal> CallbackForce<R> {
         c.valid = false;
         let n = ctx.x.len();
         if !self.state.has_error() {
-            match Python::attach(|py| call::<R>(py, &self.state.func, ctx)) {
+            match Python::attach(|py| {
+                let _inside = InCallback::enter();
+                call::<R>(py, &self.state.func, ctx)
+            }) {
                 Ok(f) => {
                     c.f = f;
                     c.t = ctx.t;
@@ -112,6 +115,32 @@ impl<R: PyReal> CallbackForce<R> {
         c.f.resize(n, Vec3::<R>::ZERO);
         c
     }
+}
+
+thread_local! {
+    /// How many callback forces this thread is inside (a callback may not use its World).
+    static DEPTH: std::cell::Cell<u32> = const { std::cell::Cell::new(0) };
+}
+
+/// Marks the current thread as inside a callback force while it lives.
+struct InCallback;
+
+impl InCallback {
+    fn enter() -> Self {
+        DEPTH.with(|d| d.set(d.get() + 1));
+        InCallback
+    }
+}
+
+impl Drop for InCallback {
+    fn drop(&mut self) {
+        DEPTH.with(|d| d.set(d.get().saturating_sub(1)));
+    }
+}
+
+/// Whether the current thread is running a callback force.
+pub fn in_callback() -> bool {
+    DEPTH.with(|d| d.get() > 0)
 }
 
 /// Calls `func(t, x, v)` and checks that it returned finite forces of shape (N, 3).

@@ -2,14 +2,24 @@
 //!
 //! | Rust | Python |
 //! |---|---|
+//! | `sprung::Error::InvalidParameter` | `ValueError` |
 //! | `sprung::Error::OutOfRange` | `IndexError` |
+//! | `sprung::Error::UnknownName` | `ValueError` |
+//! | `sprung::Error::Unsupported` | `ValueError` |
 //! | `sprung::Error::Unstable` | `sprung.InstabilityError` (attributes `step`, `t`, `particle`, `quantity`) |
-//! | any other `sprung::Error` | `ValueError` |
+//! | a panic in a step that left a non-finite position or velocity, or met a NaN | `sprung.InstabilityError` |
 //! | a scene key of the wrong type | `TypeError` |
 //! | any other `SceneError` | `ValueError` |
-//! | a panic in the engine | `RuntimeError` (never unwinds into Python) |
+//! | any other panic in the engine | `RuntimeError` (never unwinds into Python) |
+//! | a run stopped by its `StopToken` | `KeyboardInterrupt` |
+//! | a recording larger than the memory available | `MemoryError` (before allocating) |
+//!
+//! Every variant of `sprung::Error` is matched by name (no catch-all), so a new variant must be
+//! given its Python exception here before the bindings compile.
 
-use pyo3::exceptions::{PyIndexError, PyRuntimeError, PyTypeError, PyValueError};
+use pyo3::exceptions::{
+    PyIndexError, PyKeyboardInterrupt, PyMemoryError, PyRuntimeError, PyTypeError, PyValueError,
+};
 use pyo3::prelude::*;
 use pyo3::{PyErr, create_exception};
 use sprung_scene::SceneError;
@@ -19,7 +29,8 @@ create_exception!(
     InstabilityError,
     PyRuntimeError,
     "The simulation blew up: a position or velocity became non-finite.\n\nAttributes: `step` \
-     (the step at which it was detected), `t` (seconds), `particle` (the first bad particle), \
+     (the step at which it was detected), `t` (seconds), `particle` (the first bad particle, or \
+     None when a NaN arose in a stage after the integration before reaching one), \
      `quantity` ('position' or 'velocity'), `world` (index in a Batch, else None) and, after \
      `World.run`, `trajectory` (what was recorded until then)."
 );
@@ -40,6 +51,23 @@ pub enum StepError {
     Python(PyErr),
     /// The engine panicked (a bug): the message.
     Panic(String),
+    /// The run's `StopToken` was set.
+    Stopped,
+    /// A recording would not fit in memory: why.
+    Memory(String),
+    /// The engine panicked in a step that had blown up (see `inner::step_once`).
+    Unstable {
+        /// The step.
+        step: u64,
+        /// Simulated time then, seconds.
+        t: f64,
+        /// The first particle with a non-finite position or velocity, if any.
+        particle: Option<usize>,
+        /// `position`, `velocity`, or `value` when no particle is known.
+        quantity: &'static str,
+        /// The panic's message.
+        detail: String,
+    },
 }
 
 impl From<sprung::Error> for StepError {
@@ -60,31 +88,45 @@ pub fn core_in(e: sprung::Error, world: Option<usize>) -> PyErr {
         None => e.to_string(),
     };
     match e {
+        sprung::Error::InvalidParameter { .. }
+        | sprung::Error::UnknownName { .. }
+        | sprung::Error::Unsupported { .. } => PyValueError::new_err(text),
         sprung::Error::OutOfRange { .. } => PyIndexError::new_err(text),
         sprung::Error::Unstable {
             step,
             t,
             particle,
             quantity,
-        } => Python::attach(|py| {
-            let err = InstabilityError::new_err(text);
-            let value = err.value(py);
-            let set = || -> PyResult<()> {
-                value.setattr("step", step)?;
-                value.setattr("t", t)?;
-                value.setattr("particle", particle)?;
-                value.setattr("quantity", quantity)?;
-                value.setattr("world", world)?;
-                value.setattr("trajectory", py.None())?;
-                Ok(())
-            };
-            match set() {
-                Ok(()) => err,
-                Err(e) => e,
-            }
-        }),
-        _ => PyValueError::new_err(text),
+        } => instability(text, step, t, Some(particle), quantity, world),
     }
+}
+
+/// A `sprung.InstabilityError` with its attributes (`particle` None where none is known).
+pub fn instability(
+    text: String,
+    step: u64,
+    t: f64,
+    particle: Option<usize>,
+    quantity: &str,
+    world: Option<usize>,
+) -> PyErr {
+    Python::attach(|py| {
+        let err = InstabilityError::new_err(text);
+        let value = err.value(py);
+        let set = || -> PyResult<()> {
+            value.setattr("step", step)?;
+            value.setattr("t", t)?;
+            value.setattr("particle", particle)?;
+            value.setattr("quantity", quantity)?;
+            value.setattr("world", world)?;
+            value.setattr("trajectory", py.None())?;
+            Ok(())
+        };
+        match set() {
+            Ok(()) => err,
+            Err(e) => e,
+        }
+    })
 }
 
 /// The Python exception of a run that stopped early.
@@ -95,6 +137,28 @@ pub fn step(e: StepError, world: Option<usize>) -> PyErr {
         StepError::Panic(m) => PyRuntimeError::new_err(format!(
             "internal error in the sprung engine (please report it): {m}; this world may be inconsistent"
         )),
+        StepError::Stopped => PyKeyboardInterrupt::new_err("stopped by its sprung.StopToken"),
+        StepError::Memory(m) => PyMemoryError::new_err(m),
+        StepError::Unstable {
+            step,
+            t,
+            particle,
+            quantity,
+            detail,
+        } => {
+            let what = match particle {
+                Some(p) => format!("particle {p} has a non-finite {quantity}"),
+                None => "a NaN arose".to_string(),
+            };
+            let mut text = format!(
+                "simulation became unstable at step {step} (t = {t} s): {what} (in a stage after \
+                 the integration: {detail}); reduce dt or stiffness (an explicit step needs ω·dt < 2)"
+            );
+            if let Some(i) = world {
+                text = format!("world {i}: {text}");
+            }
+            instability(text, step, t, particle, quantity, world)
+        }
     }
 }
 

@@ -3,6 +3,7 @@
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use pyo3::prelude::*;
@@ -10,6 +11,7 @@ use sprung::World;
 
 use crate::callback::CallbackState;
 use crate::errors::{StepError, panic_message};
+use crate::live::Live;
 
 /// A precision the engine runs in that NumPy has a dtype for.
 pub trait PyReal: sprung::Real + numpy::Element {
@@ -91,11 +93,14 @@ impl Inner {
 const SIGNAL_INTERVAL: Duration = Duration::from_millis(20);
 
 /// Checks between steps: callback errors always, Ctrl-C (which needs the GIL for a moment)
-/// every 20 ms when `signals` is on.
+/// every 20 ms when `signals` is on, a `StopToken` and, for readers in other threads, the
+/// state published after each step.
 pub struct Checks<'a> {
     callbacks: &'a [Arc<CallbackState>],
     signals: bool,
     last: Instant,
+    stop: Option<Arc<AtomicBool>>,
+    live: Option<Arc<Live>>,
 }
 
 impl<'a> Checks<'a> {
@@ -105,15 +110,40 @@ impl<'a> Checks<'a> {
             callbacks,
             signals,
             last: Instant::now(),
+            stop: None,
+            live: None,
         }
     }
 
-    /// `Err` when a callback raised or Ctrl-C was pressed.
-    pub fn check(&mut self) -> Result<(), StepError> {
+    /// Also stops when `stop` is set (a `StopToken`).
+    pub fn with_stop(mut self, stop: Option<Arc<AtomicBool>>) -> Self {
+        self.stop = stop;
+        self
+    }
+
+    /// Also publishes the state after each step to `live`.
+    pub fn with_live(mut self, live: Option<Arc<Live>>) -> Self {
+        self.live = live;
+        self
+    }
+
+    /// `Err` when a callback raised, Ctrl-C was pressed or the stop token was set; called
+    /// after each step of `w`.
+    pub fn check<R: PyReal>(&mut self, w: &World<R>) -> Result<(), StepError> {
+        if let Some(live) = &self.live {
+            live.publish(w);
+        }
         for c in self.callbacks {
             if let Some(e) = c.take_error() {
                 return Err(StepError::Python(e));
             }
+        }
+        if self
+            .stop
+            .as_ref()
+            .is_some_and(|s| s.load(Ordering::Acquire))
+        {
+            return Err(StepError::Stopped);
         }
         if self.signals && self.last.elapsed() >= SIGNAL_INTERVAL {
             self.last = Instant::now();
@@ -128,11 +158,38 @@ pub fn signals() -> Result<(), StepError> {
     Python::attach(|py| py.check_signals()).map_err(StepError::Python)
 }
 
-/// One step, with a panic turned into an error.
+/// One step, with a panic turned into an error: an instability when the step left a
+/// non-finite position or velocity behind or the panic was about a NaN (a blow-up that a
+/// later stage of the step tripped over), else an internal error.
 pub fn step_once<R: PyReal>(w: &mut World<R>) -> Result<(), StepError> {
     match catch_unwind(AssertUnwindSafe(|| w.step())) {
         Ok(r) => r.map_err(StepError::Core),
-        Err(p) => Err(StepError::Panic(panic_message(p.as_ref()))),
+        Err(p) => Err(panic_error(w, panic_message(p.as_ref()))),
+    }
+}
+
+/// The error of a panic of the step of `w` with message `m` (see [`step_once`]).
+fn panic_error<R: PyReal>(w: &World<R>, m: String) -> StepError {
+    use sprung::Vector3;
+    let s = w.state();
+    let bad = |v: &[sprung::Vec3<R>]| v.iter().position(|p| !p.is_finite());
+    let found = match (bad(&s.x), bad(&s.v)) {
+        (Some(i), _) => Some((i, "position")),
+        (None, Some(i)) => Some((i, "velocity")),
+        (None, None) => None,
+    };
+    // A NaN among the values the message shows (not in the wording of `f64::clamp`'s
+    // "min > max, or either was NaN", which a finite min > max also gives).
+    let nan_shown = m.replace("either was NaN", "").contains("NaN");
+    if found.is_none() && !nan_shown {
+        return StepError::Panic(m);
+    }
+    StepError::Unstable {
+        step: w.steps(),
+        t: w.time(),
+        particle: found.map(|f| f.0),
+        quantity: found.map_or("value", |f| f.1),
+        detail: m,
     }
 }
 
@@ -140,7 +197,7 @@ pub fn step_once<R: PyReal>(w: &mut World<R>) -> Result<(), StepError> {
 pub fn step_n<R: PyReal>(w: &mut World<R>, n: u64, checks: &mut Checks) -> Result<(), StepError> {
     for _ in 0..n {
         step_once(w)?;
-        checks.check()?;
+        checks.check(w)?;
     }
     Ok(())
 }

@@ -22,6 +22,7 @@ pub mod errors;
 pub mod forces;
 pub mod fragment;
 pub mod inner;
+pub mod live;
 pub mod ops;
 pub mod pending;
 pub mod record;
@@ -51,6 +52,7 @@ fn _sprung(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     m.add_class::<world::PyWorld>()?;
     m.add_class::<batch::PyBatch>()?;
+    m.add_class::<live::StopToken>()?;
     m.add(
         "InstabilityError",
         py.get_type::<errors::InstabilityError>(),

@@ -42,25 +42,95 @@ pub struct Recorder<R: PyReal> {
     every: u64,
 }
 
+/// The frames a run of `steps` steps recording every `every` makes: frame 0, each
+/// `every`-th step, and the last.
+pub fn frames(steps: u64, every: u64) -> u64 {
+    1 + steps.div_ceil(every.max(1))
+}
+
+/// Bytes that recording `frames` frames of `w` takes: t, x, v, the energy reports, and the
+/// energy columns made of them at the end.
+pub fn estimate<R: PyReal>(w: &mut World<R>, frames: u64) -> u128 {
+    let n = w.model().particle_count() as u128;
+    let e = w.energy();
+    let terms: u128 = e
+        .potential
+        .iter()
+        .map(|(name, _)| (std::mem::size_of::<(String, f64)>() + name.len()) as u128)
+        .sum();
+    let columns = (e.potential.len() + 5) as u128 * 8;
+    let per_frame = 8
+        + 2 * 3 * n * std::mem::size_of::<R>() as u128
+        + std::mem::size_of::<EnergyReport>() as u128
+        + terms
+        + columns;
+    u128::from(frames) * per_frame
+}
+
+/// The memory available now, bytes (Linux: MemAvailable of /proc/meminfo), if known.
+pub fn available_memory() -> Option<u128> {
+    let info = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = info.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kb: u128 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}
+
+/// Refuses a recording of `bytes` (of `frames` frames of `what`) that the memory available
+/// cannot hold.
+pub fn check_memory(bytes: u128, frames: u64, what: &str) -> Result<(), StepError> {
+    let Some(avail) = available_memory() else {
+        return Ok(());
+    };
+    if bytes <= avail {
+        return Ok(());
+    }
+    let gb = |b: u128| b as f64 / 1e9;
+    Err(StepError::Memory(format!(
+        "run: recording {frames} frames of {what} needs about {:.1} GB ({bytes} bytes), more \
+         than the {:.1} GB of memory available; record fewer frames (a larger record_every) or \
+         run in pieces (several run or step calls)",
+        gb(bytes),
+        gb(avail)
+    )))
+}
+
+/// `Vec::with_capacity(n)`, or a `MemoryError` instead of an abort.
+fn reserve<T>(n: u128) -> Result<Vec<T>, StepError> {
+    let mut v = Vec::new();
+    let n = usize::try_from(n)
+        .map_err(|_| StepError::Memory(format!("run: {n} values do not fit in memory")))?;
+    v.try_reserve_exact(n).map_err(|e| {
+        StepError::Memory(format!(
+            "run: cannot allocate the recording ({n} values of {} bytes): {e}",
+            std::mem::size_of::<T>()
+        ))
+    })?;
+    Ok(v)
+}
+
 impl<R: PyReal> Recorder<R> {
-    /// Starts a run of `steps` steps of `w`, recording frame 0.
-    pub fn start(w: &mut World<R>, steps: u64, every: u64) -> Self {
+    /// Starts a run of `steps` steps of `w`, recording frame 0; refuses (`StepError::Memory`,
+    /// before allocating) a recording the memory available cannot hold.
+    pub fn start(w: &mut World<R>, steps: u64, every: u64) -> Result<Self, StepError> {
         let n = w.model().particle_count();
-        let frames = (steps / every.max(1) + 2).min(1 << 20) as usize;
+        let frames = frames(steps, every);
+        let what = format!("{n} particles");
+        check_memory(estimate(w, frames), frames, &what)?;
+        let values = u128::from(frames) * 3 * n as u128;
         let mut r = Self {
             rec: Recording {
-                t: Vec::with_capacity(frames),
-                x: Vec::with_capacity(frames.saturating_mul(3 * n).min(1 << 26)),
-                v: Vec::with_capacity(frames.saturating_mul(3 * n).min(1 << 26)),
+                t: reserve(u128::from(frames))?,
+                x: reserve(values)?,
+                v: reserve(values)?,
                 n,
-                energy: Vec::with_capacity(frames),
+                energy: reserve(u128::from(frames))?,
             },
             done: 0,
             steps,
             every: every.max(1),
         };
         r.record(w);
-        r
+        Ok(r)
     }
 
     /// Whether every step has been run.

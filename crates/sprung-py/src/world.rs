@@ -10,15 +10,16 @@
 use std::path::Path;
 use std::sync::Arc;
 
-use pyo3::exceptions::PyValueError;
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use sprung::{IntegratorKind, VelocityDamping};
-use sprung_scene::{Precision, Scene};
+use sprung_scene::{Precision, Scene, SceneError};
 
 use crate::callback::CallbackState;
 use crate::errors::{self, ModelFrozenError};
 use crate::inner::{Dtype, Inner};
+use crate::live::Live;
 use crate::ops::{Op, apply};
 use crate::pending::{BodyInfo, Pending};
 use crate::{dispatch, fragment};
@@ -30,6 +31,41 @@ pub enum Stage {
     Building(Box<Pending>),
     /// Built: the engine world.
     Built(Inner),
+    /// Built, and being stepped by `step` or `run` (the engine world is out of the object
+    /// meanwhile, so that other threads can still read the step count, time and positions).
+    Stepping(Stepping),
+}
+
+/// What a world being stepped still tells other threads.
+pub struct Stepping {
+    /// The step count, time and positions published between steps.
+    pub live: Arc<Live>,
+    /// Number of particles.
+    pub particles: usize,
+    /// Number of springs.
+    pub springs: usize,
+    /// The fixed step, seconds.
+    pub dt: f64,
+    /// The integrator.
+    pub integrator: IntegratorKind,
+    /// Velocity damping.
+    pub damping: VelocityDamping,
+}
+
+/// The error of using a world (other than reading `x`, `t`, `steps` and its settings) while
+/// `step` or `run` is stepping it.
+pub fn busy() -> PyErr {
+    if crate::callback::in_callback() {
+        return PyRuntimeError::new_err(
+            "a callback force cannot read or change the World it acts on (use its t, x, v \
+             arguments)",
+        );
+    }
+    PyRuntimeError::new_err(
+        "this World is being stepped (step or run, in another thread): wait for that call to \
+         return; meanwhile x (a copy taken between two steps), t, steps, dt and the counts can \
+         be read (a Batch stepping it holds it whole)",
+    )
 }
 
 /// What a world loaded from a scene file knows about its run.
@@ -41,6 +77,46 @@ pub struct SceneInfo {
     pub steps: u64,
     /// Steps between frames.
     pub record_every: u64,
+}
+
+/// `e` (an error of a scene written out from a table) at its line and column in `source`
+/// (see `_load_scene_table`): the same error met reading and building the source, or `e`
+/// without a line and column when the source does not give it or there is none.
+fn locate(
+    e: SceneError,
+    source: Option<&(String, String)>,
+    origin: &str,
+    dtype: Option<&str>,
+) -> SceneError {
+    let original = match source.map(|(k, v)| (k.as_str(), v)) {
+        Some(("file", path)) => Scene::from_file(Path::new(path)),
+        Some(("text", text)) => Scene::from_str(text, origin),
+        // A table made in Python: the lines of the text written from it mean nothing.
+        _ => {
+            return SceneError {
+                line: None,
+                column: None,
+                ..e
+            };
+        }
+    };
+    let f32 = |s: &Scene| match dtype {
+        Some(d) => Dtype::parse(d).is_ok_and(|d| d == Dtype::F32),
+        None => s.simulation.precision == Precision::F32,
+    };
+    let found = match original {
+        Err(o) => Some(o),
+        Ok(s) if f32(&s) => s.build::<f32>().err(),
+        Ok(s) => s.build::<f64>().err(),
+    };
+    match found {
+        Some(o) if o.key == e.key && o.message == e.message => o,
+        _ => SceneError {
+            line: None,
+            column: None,
+            ..e
+        },
+    }
 }
 
 /// A simulation: particles, springs, bodies, forces and an integrator, in float32 or float64.
@@ -82,15 +158,57 @@ impl PyWorld {
         }
         match &mut self.stage {
             Stage::Built(inner) => Ok(inner),
+            Stage::Stepping(_) => Err(busy()),
             Stage::Building(_) => Err(PyValueError::new_err("the world could not be built")),
         }
+    }
+
+    /// Takes the engine world out of `slf` (built now if need be) for a stepping call, leaving
+    /// `Stage::Stepping` there; returns it, the callbacks, and what it publishes. Give it back
+    /// with [`PyWorld::put_back`].
+    pub fn take(slf: &Bound<'_, Self>) -> PyResult<(Inner, Vec<Arc<CallbackState>>, Arc<Live>)> {
+        let mut this = slf.try_borrow_mut().map_err(|_| busy())?;
+        let callbacks = this.callbacks.clone();
+        let inner = this.ensure_built()?;
+        let stepping = dispatch!(&*inner, w => Stepping {
+            live: Live::new(w),
+            particles: w.model().particle_count(),
+            springs: w.model().springs.len(),
+            dt: w.dt(),
+            integrator: w.integrator(),
+            damping: w.damping(),
+        });
+        let live = stepping.live.clone();
+        let Stage::Built(inner) = std::mem::replace(&mut this.stage, Stage::Stepping(stepping))
+        else {
+            unreachable!("ensure_built leaves the world built")
+        };
+        Ok((inner, callbacks, live))
+    }
+
+    /// Puts the engine world taken by [`PyWorld::take`] back and releases readers waiting
+    /// on `live`.
+    pub fn put_back(slf: &Bound<'_, Self>, inner: Inner, live: &Live) {
+        let py = slf.py();
+        let mut inner = Some(inner);
+        loop {
+            // Another thread may hold the object for a moment (it gets `busy` and lets go).
+            if let Ok(mut this) = slf.try_borrow_mut() {
+                if let Some(i) = inner.take() {
+                    this.stage = Stage::Built(i);
+                }
+                break;
+            }
+            py.detach(|| std::thread::sleep(std::time::Duration::from_micros(200)));
+        }
+        live.finish();
     }
 
     /// The model under construction, or `ModelFrozenError` naming `what` once built.
     pub fn pending(&mut self, what: &str) -> PyResult<&mut Pending> {
         match &mut self.stage {
             Stage::Building(p) => Ok(p),
-            Stage::Built(_) => Err(ModelFrozenError::new_err(format!(
+            Stage::Built(_) | Stage::Stepping(_) => Err(ModelFrozenError::new_err(format!(
                 "{what}: the model is already built (a World builds it at the first step or state \
                  access: step, run, x, v, energy, ...); add particles, springs and bodies before \
                  that, or make a new World"
@@ -103,6 +221,7 @@ impl PyWorld {
         match &mut self.stage {
             Stage::Building(p) => p.ops.push(op),
             Stage::Built(inner) => dispatch!(inner, w => apply(&op, w)).map_err(errors::core)?,
+            Stage::Stepping(_) => return Err(busy()),
         }
         Ok(())
     }
@@ -112,13 +231,14 @@ impl PyWorld {
         match &self.stage {
             Stage::Building(p) => p.builder.particle_count(),
             Stage::Built(inner) => dispatch!(inner, w => w.model().particle_count()),
+            Stage::Stepping(s) => s.particles,
         }
     }
 
     /// `Ok` for a world with nothing in it yet (replacing a built world would free the memory
     /// that views of its `x` point at).
     fn check_empty(&self) -> PyResult<()> {
-        if matches!(self.stage, Stage::Built(_)) || self.particle_count() > 0 {
+        if !matches!(self.stage, Stage::Building(_)) || self.particle_count() > 0 {
             return Err(ModelFrozenError::new_err(
                 "a scene can only be loaded into a new, empty World (use sprung.load_scene)",
             ));
@@ -128,12 +248,21 @@ impl PyWorld {
 
     /// A world made from a parsed scene, in the scene's precision unless `dtype` is given.
     fn from_scene(scene: &Scene, dtype: Option<&str>) -> PyResult<Self> {
+        Self::from_scene_with(scene, dtype, &|e| e)
+    }
+
+    /// As [`PyWorld::from_scene`], with `fix` applied to a build error.
+    fn from_scene_with(
+        scene: &Scene,
+        dtype: Option<&str>,
+        fix: &dyn Fn(SceneError) -> SceneError,
+    ) -> PyResult<Self> {
         let dtype = match dtype {
             Some(d) => Dtype::parse(d)?,
             None if scene.simulation.precision == Precision::F32 => Dtype::F32,
             None => Dtype::F64,
         };
-        let err = |e| errors::scene(e, None);
+        let err = |e| errors::scene(fix(e), None);
         let inner = match dtype {
             Dtype::F32 => Inner::F32(scene.build::<f32>().map_err(err)?),
             Dtype::F64 => Inner::F64(scene.build::<f64>().map_err(err)?),
@@ -200,18 +329,24 @@ impl PyWorld {
     }
 
     /// Replaces this (empty) world by the scene whose TOML document is the dict `table`.
-    #[pyo3(signature = (table, origin, dtype=None))]
+    /// `source` is where the table was read from, `("file", path)` or `("text", text)`: an
+    /// error is then reported at its line and column there (the table is written out as new
+    /// TOML text, whose lines are not the user's), or without a line when the source does
+    /// not have it (a value changed since it was read).
+    #[pyo3(signature = (table, origin, dtype=None, source=None))]
     fn _load_scene_table(
         &mut self,
         table: &Bound<'_, PyDict>,
         origin: &str,
         dtype: Option<&str>,
+        source: Option<(String, String)>,
     ) -> PyResult<()> {
         self.check_empty()?;
         let doc = fragment::table(table, "")?;
         let text = toml::to_string(&doc).map_err(|e| PyValueError::new_err(e.to_string()))?;
-        let scene = Scene::from_str(&text, origin).map_err(|e| errors::scene(e, None))?;
-        *self = Self::from_scene(&scene, dtype)?;
+        let fix = |e: SceneError| locate(e, source.as_ref(), origin, dtype);
+        let scene = Scene::from_str(&text, origin).map_err(|e| errors::scene(fix(e), None))?;
+        *self = Self::from_scene_with(&scene, dtype, &fix)?;
         Ok(())
     }
 
@@ -223,7 +358,7 @@ impl PyWorld {
     /// Whether the model is built.
     #[getter]
     fn built(&self) -> bool {
-        matches!(self.stage, Stage::Built(_))
+        !matches!(self.stage, Stage::Building(_))
     }
 
     /// "float32" or "float64".
@@ -248,6 +383,7 @@ impl PyWorld {
         match &self.stage {
             Stage::Building(p) => p.builder.spring_count(),
             Stage::Built(inner) => dispatch!(inner, w => w.model().springs.len()),
+            Stage::Stepping(s) => s.springs,
         }
     }
 
@@ -257,6 +393,7 @@ impl PyWorld {
         match &self.stage {
             Stage::Building(p) => p.dt,
             Stage::Built(inner) => dispatch!(inner, w => w.dt()),
+            Stage::Stepping(s) => s.dt,
         }
     }
 
@@ -273,6 +410,7 @@ impl PyWorld {
                 Ok(())
             }
             Stage::Built(inner) => dispatch!(inner, w => w.set_dt(dt)).map_err(errors::core),
+            Stage::Stepping(_) => Err(busy()),
         }
     }
 
@@ -282,6 +420,7 @@ impl PyWorld {
         match &self.stage {
             Stage::Building(p) => p.integrator.name(),
             Stage::Built(inner) => dispatch!(inner, w => w.integrator().name()),
+            Stage::Stepping(s) => s.integrator.name(),
         }
     }
 
@@ -291,6 +430,7 @@ impl PyWorld {
         match &mut self.stage {
             Stage::Building(p) => p.integrator = kind,
             Stage::Built(inner) => dispatch!(inner, w => w.set_integrator(kind)),
+            Stage::Stepping(_) => return Err(busy()),
         }
         Ok(())
     }
@@ -302,12 +442,14 @@ impl PyWorld {
     }
 
     #[setter]
-    fn set_energy_tracking(&mut self, on: bool) {
-        self.tracking = on;
+    fn set_energy_tracking(&mut self, on: bool) -> PyResult<()> {
         match &mut self.stage {
             Stage::Building(p) => p.energy_tracking = on,
             Stage::Built(inner) => dispatch!(inner, w => w.set_energy_tracking(on)),
+            Stage::Stepping(_) => return Err(busy()),
         }
+        self.tracking = on;
+        Ok(())
     }
 
     /// Sets velocity damping: `drag` per second (`None`: off) with `model` "exact"
@@ -318,6 +460,7 @@ impl PyWorld {
         match &mut self.stage {
             Stage::Building(p) => p.damping = d,
             Stage::Built(inner) => dispatch!(inner, w => w.set_damping(d)).map_err(errors::core)?,
+            Stage::Stepping(_) => return Err(busy()),
         }
         Ok(())
     }

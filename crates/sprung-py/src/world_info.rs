@@ -26,7 +26,8 @@ impl PyWorld {
     /// The game loop: takes one frame's duration (seconds) and runs the whole fixed steps it
     /// calls for (at most `max_steps_per_frame`; time beyond that is dropped, so one slow frame
     /// cannot slow the next). Returns `{"steps", "dropped", "alpha"}`: draw
-    /// `interpolated_x(alpha)` for a smooth picture between the last two states.
+    /// `interpolated_x(alpha)` for a smooth picture between the last two states. A negative
+    /// or non-finite `frame_time` raises ValueError.
     #[pyo3(signature = (frame_time, max_steps_per_frame=8))]
     fn advance_frame<'py>(
         &mut self,
@@ -83,6 +84,7 @@ impl PyWorld {
         let d = match &self.stage {
             crate::world::Stage::Building(p) => p.damping,
             crate::world::Stage::Built(inner) => dispatch!(inner, w => w.damping()),
+            crate::world::Stage::Stepping(s) => s.damping,
         };
         let (model, drag) = match d {
             VelocityDamping::None => return Ok(None),

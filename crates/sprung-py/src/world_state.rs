@@ -10,9 +10,10 @@ use sprung::{Real, Vec3, World};
 
 use crate::dispatch;
 use crate::errors;
-use crate::inner::{Checks, PyReal, flat, step_n, vec3s};
-use crate::record::{Recorder, energy_dict};
-use crate::world::PyWorld;
+use crate::inner::{Checks, Dtype, PyReal, flat, step_n, vec3s};
+use crate::live::StopToken;
+use crate::record::{AnyRecording, Recorder, energy_dict};
+use crate::world::{PyWorld, Stage, busy};
 
 /// A read-only (N, 3) NumPy array over the positions of `w`, kept alive by `owner`.
 fn view<'py, R: PyReal>(w: &World<R>, owner: &Bound<'py, PyWorld>) -> PyResult<Bound<'py, PyAny>> {
@@ -26,6 +27,21 @@ fn view<'py, R: PyReal>(w: &World<R>, owner: &Bound<'py, PyWorld>) -> PyResult<B
     let arr = unsafe { PyArray2::<R>::borrow_from_array(&a, owner.clone().into_any()) };
     arr.call_method1("setflags", (false,))?;
     Ok(arr.into_any())
+}
+
+/// An (N, 3) array of the world's dtype from flat f64 positions (a copy between two steps).
+fn snapshot(py: Python<'_>, flat: Vec<f64>, dtype: Dtype) -> Bound<'_, PyAny> {
+    let n = flat.len() / 3;
+    match dtype {
+        Dtype::F64 => Array2::from_shape_vec((n, 3), flat)
+            .unwrap_or_default()
+            .into_pyarray(py)
+            .into_any(),
+        Dtype::F32 => Array2::from_shape_vec((n, 3), flat.iter().map(|&c| c as f32).collect())
+            .unwrap_or_default()
+            .into_pyarray(py)
+            .into_any(),
+    }
 }
 
 /// An owned (N, 3) array of the whole-step velocities of `w`.
@@ -93,13 +109,32 @@ impl PyWorld {
     /// Positions (N, 3), metres: a read-only view of the engine's own buffer (no copy). Its
     /// `base` is this World; it shows the state after every later step as long as the world
     /// lives (the particle count never changes once built). Copy it (`w.x.copy()`) to keep
-    /// a snapshot; change positions with `set_x` or `teleport`. Read from another thread while
-    /// this world steps, it shows values in the middle of a step.
+    /// a snapshot; change positions with `set_x` or `teleport`. A view taken before a `step`
+    /// and read from another thread during it shows values in the middle of a step; `x` read
+    /// from another thread while `step` or `run` is stepping is instead a copy of the
+    /// positions between two steps (the reader waits for the step under way to end).
     #[getter]
     fn x<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
-        let mut this = slf.try_borrow_mut()?;
-        let inner = this.ensure_built()?;
-        dispatch!(inner, w => view(w, slf))
+        loop {
+            let mut this = slf.try_borrow_mut().map_err(|_| busy())?;
+            let live = match &mut this.stage {
+                Stage::Stepping(s) => s.live.clone(),
+                _ => {
+                    let inner = this.ensure_built()?;
+                    return dispatch!(inner, w => view(w, slf));
+                }
+            };
+            let dtype = this.dtype;
+            drop(this);
+            if live.is_stepping_thread() || crate::callback::in_callback() {
+                return Err(busy());
+            }
+            let py = slf.py();
+            if let Some(flat) = py.detach(|| live.positions()) {
+                return Ok(snapshot(py, flat, dtype));
+            }
+            // The stepping call returned before the next step: read the world itself.
+        }
     }
 
     /// Whole-step velocities (N, 3), m/s, whatever the integrator stores: a new array (a copy;
@@ -110,17 +145,26 @@ impl PyWorld {
         Ok(dispatch!(inner, w => velocities(py, w)))
     }
 
-    /// Simulated time, seconds.
+    /// Simulated time, seconds (while another thread steps the world: after the last step
+    /// completed).
     #[getter]
-    fn t(&mut self) -> PyResult<f64> {
-        let inner = self.ensure_built()?;
+    fn t(slf: &Bound<'_, Self>) -> PyResult<f64> {
+        let mut this = slf.try_borrow_mut().map_err(|_| busy())?;
+        if let Stage::Stepping(s) = &this.stage {
+            return Ok(s.live.time());
+        }
+        let inner = this.ensure_built()?;
         Ok(dispatch!(inner, w => w.time()))
     }
 
-    /// Steps taken.
+    /// Steps taken (while another thread steps the world: those completed).
     #[getter]
-    fn steps(&mut self) -> PyResult<u64> {
-        let inner = self.ensure_built()?;
+    fn steps(slf: &Bound<'_, Self>) -> PyResult<u64> {
+        let mut this = slf.try_borrow_mut().map_err(|_| busy())?;
+        if let Stage::Stepping(s) = &this.stage {
+            return Ok(s.live.steps());
+        }
+        let inner = this.ensure_built()?;
         Ok(dispatch!(inner, w => w.steps()))
     }
 
@@ -131,38 +175,59 @@ impl PyWorld {
         Ok(dispatch!(inner, w => w.evaluations()))
     }
 
-    /// Advances `steps` fixed steps with the GIL released (other Python threads run).
-    /// Ctrl-C stops it between two steps (KeyboardInterrupt); a blow-up raises
+    /// Advances `steps` fixed steps with the GIL released (other Python threads run, and may
+    /// read `x`, `t` and `steps` meanwhile). Ctrl-C, or `stop` (a `StopToken`) set from
+    /// another thread, stops it between two steps (KeyboardInterrupt); a blow-up raises
     /// `InstabilityError` naming the step and the particle.
-    #[pyo3(signature = (steps=1))]
-    fn step(&mut self, py: Python<'_>, steps: u64) -> PyResult<()> {
-        let callbacks = self.callbacks.clone();
-        let inner = self.ensure_built()?;
-        let r = dispatch!(inner, w => py.detach(|| step_n(w, steps, &mut Checks::new(&callbacks, true))));
+    #[pyo3(signature = (steps=1, stop=None))]
+    fn step(slf: &Bound<'_, Self>, steps: u64, stop: Option<PyRef<'_, StopToken>>) -> PyResult<()> {
+        let py = slf.py();
+        let stop = stop.map(|s| s.flag.clone());
+        let (mut inner, callbacks, live) = Self::take(slf)?;
+        let r = dispatch!(&mut inner, w => py.detach(|| {
+            let mut checks = Checks::new(&callbacks, true)
+                .with_stop(stop)
+                .with_live(Some(live.clone()));
+            step_n(w, steps, &mut checks)
+        }));
+        Self::put_back(slf, inner, &live);
         r.map_err(|e| errors::step(e, None))
     }
 
     /// Runs `steps` steps recording frame 0, every `record_every` steps and the last; returns
-    /// (recording dict, exception or None). The GIL is released while it runs.
+    /// (recording dict, exception or None). The GIL is released while it runs. A recording
+    /// larger than the memory available raises `MemoryError` before anything is allocated.
+    #[pyo3(signature = (steps, record_every, stop=None))]
     fn _run<'py>(
-        &mut self,
-        py: Python<'py>,
+        slf: &Bound<'py, Self>,
         steps: u64,
         record_every: u64,
+        stop: Option<PyRef<'_, StopToken>>,
     ) -> PyResult<(Bound<'py, PyDict>, Option<Bound<'py, PyAny>>)> {
+        let py = slf.py();
         if record_every == 0 {
             return Err(PyValueError::new_err("record_every: must be at least 1"));
         }
-        let callbacks = self.callbacks.clone();
-        let inner = self.ensure_built()?;
-        dispatch!(inner, w => {
-            let (rec, err) = py.detach(|| {
-                let mut checks = Checks::new(&callbacks, true);
-                Recorder::start(w, steps, record_every).run(w, &mut checks)
+        let stop = stop.map(|s| s.flag.clone());
+        let (mut inner, callbacks, live) = Self::take(slf)?;
+        let out = dispatch!(&mut inner, w => {
+            let r = py.detach(|| {
+                let mut checks = Checks::new(&callbacks, true)
+                    .with_stop(stop)
+                    .with_live(Some(live.clone()));
+                Recorder::start(w, steps, record_every).map(|r| r.run(w, &mut checks))
             });
-            let err = err.map(|e| errors::step(e, None).into_value(py).into_bound(py).into_any());
-            Ok((rec.to_py(py)?, err))
-        })
+            r.map(|(rec, err)| (AnyRecording::from(rec), err))
+        });
+        Self::put_back(slf, inner, &live);
+        let (rec, err) = out.map_err(|e| errors::step(e, None))?;
+        let err = err.map(|e| {
+            errors::step(e, None)
+                .into_value(py)
+                .into_bound(py)
+                .into_any()
+        });
+        Ok((rec.to_py(py)?, err))
     }
 
     /// The energy now, joules: kinetic, each potential term, total, dissipated, injected and

@@ -88,3 +88,28 @@ def test_set_dt_integrator_and_reverse():
     assert w.integrator == "rk4" and w.dt == 5e-4
     w.step(steps=10)
     assert not np.array_equal(w.x, x0)
+
+
+@pytest.mark.parametrize("integrator", ["leapfrog", "velocity_verlet", "verlet", "symplectic_euler", "rk4"])
+@pytest.mark.parametrize("dtype", ["float64", "float32"])
+def test_set_x_and_set_v_book_their_energy_as_injected(integrator, dtype):
+    w = oscillator(integrator, dtype=dtype)
+    w.add_force(sprung.Gravity((0.0, -9.81, 0.0)))
+    w.step(steps=100)
+    tol = 1e-12 if dtype == "float64" else 1e-5
+    e0 = w.energy()
+    w.set_x(w.x + np.array([0.0, 0.1, 0.0], dtype=dtype))   # 0.981 J of gravity, and the spring
+    e1 = w.energy()
+    assert abs(e1["total"] - e0["total"]) > 0.5
+    assert abs(e1["injected"] - e0["injected"] - (e1["total"] - e0["total"])) < tol
+    assert abs(e1["balance"] - e0["balance"]) < tol
+    w.set_v(np.array([[0.0, 0.0, 0.0], [0.0, 2.0, 1.0]], dtype=dtype))   # ½·1·5 J of kinetic
+    e2 = w.energy()
+    assert abs(e2["kinetic"] - 2.5) < 10 * tol
+    assert abs(e2["balance"] - e0["balance"]) < tol
+    w.step(steps=200)                           # the balance stays as the integrator keeps it
+    assert abs(w.energy()["balance"] - e0["balance"]) < 0.05
+    w.energy_tracking = False                   # without the account nothing is booked
+    injected = w.energy()["injected"]
+    w.set_x(w.x + np.array([0.0, 0.1, 0.0], dtype=dtype))
+    assert w.energy()["injected"] == injected

@@ -1,6 +1,9 @@
 """Scene files from Python, Trajectory files, sweeps on the local and Ray backends."""
 
+import _thread
 import math
+import threading
+import time
 
 import numpy as np
 import pytest
@@ -88,3 +91,22 @@ def test_ray_backend_equals_local():
     finally:
         ray.shutdown()
     assert remote == local
+
+
+def test_ctrl_c_stops_a_local_sweep_and_returns_the_finished_rows():
+    grid = {"steps": [10, 20, 10**10, 10**10]}     # two quick combinations, two endless ones
+    timer = threading.Timer(0.5, _thread.interrupt_main)
+    timer.start()
+    t0 = time.perf_counter()
+    with pytest.warns(RuntimeWarning, match=r"sweep interrupted: 2 of 4 combinations finished"):
+        rows = sprung.sweep(SCENES / "oscillator.toml", grid=grid, record_every=10**6, workers=2, as_frame=False)
+    timer.join()
+    assert time.perf_counter() - t0 < 5
+    assert isinstance(rows, sprung.SweepRows) and not rows.complete and rows.finished == [0, 1]
+    assert [r["status"] for r in rows] == ["ok", "ok", "interrupted", "interrupted"]
+    assert all(math.isfinite(r["energy_drift"]) for r in rows[:2])
+    assert all(math.isnan(r["energy_drift"]) for r in rows[2:])
+    assert [r["steps"] for r in rows] == grid["steps"]
+    full = sprung.sweep(SCENES / "oscillator.toml", grid={"steps": [10, 20]}, as_frame=False)
+    assert full.complete and full.finished == [0, 1]
+    assert [r["energy_drift"] for r in full] == [r["energy_drift"] for r in rows[:2]]

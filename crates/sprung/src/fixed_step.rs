@@ -46,7 +46,20 @@ impl FixedStepLoop {
         self.accumulator
     }
 
-    /// Takes a frame's duration (seconds, >= 0; non-finite or negative counts as 0).
+    /// Takes a frame's duration (seconds), refusing one that is negative or not finite: the
+    /// check a game loop wants, since a NaN or negative frame time is a bug in the caller.
+    pub fn try_advance(&mut self, frame_time: f64) -> Result<FrameSteps> {
+        if !(frame_time.is_finite() && frame_time >= 0.0) {
+            return Err(Error::invalid(
+                "frame_time",
+                format!("must be a finite number of seconds >= 0, got {frame_time}"),
+            ));
+        }
+        Ok(self.advance(frame_time))
+    }
+
+    /// Takes a frame's duration (seconds, >= 0; non-finite or negative counts as 0, see
+    /// [`FixedStepLoop::try_advance`] for the checked form).
     pub fn advance(&mut self, frame_time: f64) -> FrameSteps {
         let frame_time = if frame_time.is_finite() && frame_time > 0.0 {
             frame_time
@@ -72,5 +85,31 @@ impl FixedStepLoop {
             dropped,
             alpha: (self.accumulator / self.dt).min(1.0),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::FixedStepLoop;
+
+    #[test]
+    fn try_advance_refuses_nan_infinite_and_negative_frame_times() {
+        let mut lp = FixedStepLoop::new(0.01, 8).unwrap();
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, -1.0, -1e-300] {
+            let e = lp.try_advance(bad).unwrap_err().to_string();
+            assert!(
+                e.starts_with("frame_time: must be a finite number of seconds >= 0, got "),
+                "{e}"
+            );
+            assert_eq!(
+                lp.pending(),
+                0.0,
+                "a refused frame leaves the loop as it was"
+            );
+        }
+        let f = lp.try_advance(0.025).unwrap();
+        assert_eq!(f.steps, 2);
+        assert!((f.alpha - 0.5).abs() < 1e-9, "{}", f.alpha);
+        assert_eq!(lp.try_advance(0.0).unwrap().steps, 0);
     }
 }

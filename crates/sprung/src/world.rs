@@ -213,7 +213,7 @@ impl<R: Real> World<R> {
                 format!("its dt {} differs from the world's dt {}", lp.dt, self.dt),
             ));
         }
-        let frame = lp.advance(frame_time);
+        let frame = lp.try_advance(frame_time)?;
         for k in 0..frame.steps {
             if k + 1 == frame.steps {
                 self.x_before.clone_from(&self.state.x);
@@ -282,10 +282,12 @@ impl<R: Real> World<R> {
                 "must be finite",
             ));
         }
+        let e0 = self.track_energy.then(|| self.energy().total);
         let v = self.velocities();
         self.state.x.copy_from_slice(x);
         self.state.v = v;
         self.restart_from_whole_step();
+        self.book_injected(e0);
         Ok(())
     }
 
@@ -298,6 +300,7 @@ impl<R: Real> World<R> {
                 "must be finite",
             ));
         }
+        let e0 = self.track_energy.then(|| self.energy().total);
         self.state.v.clear();
         self.state.v.extend(v.iter().enumerate().map(|(i, &vi)| {
             if self.model.inv_mass[i] == R::zero() {
@@ -307,7 +310,16 @@ impl<R: Real> World<R> {
             }
         }));
         self.restart_from_whole_step();
+        self.book_injected(e0);
         Ok(())
+    }
+
+    /// Books the energy change since `e0` (the total before a change of state made from
+    /// outside, if energy is tracked) as injected, so the balance stays constant.
+    fn book_injected(&mut self, e0: Option<f64>) {
+        if let Some(e0) = e0 {
+            self.energy.injected += self.energy().total - e0;
+        }
     }
 
     /// The model.

@@ -45,9 +45,10 @@ from ._sprung import (
     SOFT_BODY_TYPES,
     InstabilityError,
     ModelFrozenError,
+    StopToken,
     integrator_info,
 )
-from ._sweep import METRICS, sweep
+from ._sweep import METRICS, SweepRows, sweep
 from ._trajectory import Trajectory
 from ._body import Body
 from ._world import World
@@ -59,7 +60,8 @@ __all__ = [
     "FORCE_TYPES", "INTEGRATORS", "LATTICE_FACES", "METRICS", "NBODY_METHODS", "PIN_SETS",
     "SCENE_FORCE_TYPES", "SOFT_BODY_TYPES",
     "AirDrag", "Batch", "Body", "Buoyancy", "Callback", "Control", "Drag", "Electric", "Force", "Gravity",
-    "InstabilityError", "Magnetic", "ModelFrozenError", "NBody", "Scene", "Trajectory", "Wind", "World",
+    "InstabilityError", "Magnetic", "ModelFrozenError", "NBody", "Scene", "StopToken", "SweepRows",
+    "Trajectory", "Wind", "World",
     "force_class", "integrator_info", "load_scene", "sweep",
 ]
 

@@ -33,10 +33,24 @@ class InstabilityError(RuntimeError):
 
     step: int
     t: float
-    particle: int
+    particle: Optional[int]
     quantity: str
     world: Optional[int]
     trajectory: Optional["Trajectory"]
+
+class StopToken:
+    """Ends a ``step``/``run`` given it as ``stop=`` between two steps (KeyboardInterrupt)."""
+
+    def __init__(self) -> None: ...
+    def stop(self) -> None: ...
+    @property
+    def stopped(self) -> bool: ...
+
+class SweepRows(List[Dict[str, Any]]):
+    """The rows of a sweep; ``complete`` is False when Ctrl-C stopped it."""
+
+    complete: bool
+    finished: List[int]
 
 class ModelFrozenError(RuntimeError):
     """Particles, springs or bodies added after the model was built."""
@@ -175,9 +189,9 @@ class World:
     def add_explosion(self, *, centre: Vec3, time: float, speed: float, strength: float, **keys: Any) -> None: ...
     def set_damping(self, drag: Optional[float], model: str = "exact") -> None: ...
     # stepping and state
-    def step(self, steps: int = 1) -> None: ...
+    def step(self, steps: int = 1, *, stop: Optional[StopToken] = None) -> None: ...
     def run(self, duration: Optional[float] = None, steps: Optional[int] = None,
-            record_every: Optional[int] = None) -> Trajectory: ...
+            record_every: Optional[int] = None, *, stop: Optional[StopToken] = None) -> Trajectory: ...
     @property
     def x(self) -> np.ndarray:
         """(N, 3) read-only view of the engine's positions (no copy; follows every step)."""

@@ -6,7 +6,7 @@ from __future__ import annotations
 import copy
 import os
 from pathlib import Path
-from typing import Any, Dict, Mapping, Optional, Union
+from typing import Any, Dict, Mapping, Optional, Tuple, Union
 
 try:
     import tomllib  # Python >= 3.11
@@ -34,12 +34,16 @@ class Scene:
     """A scene as its TOML document (a dict), with where it came from.
 
     ``Scene.from_file(path)``, ``Scene.from_text(text)``; ``scene.with_values({...})`` is a
-    changed copy; ``scene.build(dtype=None)`` makes the World.
+    changed copy; ``scene.build(dtype=None)`` makes the World. Errors name the line and
+    column in the file or text the scene was read from (a key changed since has none).
     """
 
-    def __init__(self, table: Mapping[str, Any], origin: str = "scene.toml"):
+    def __init__(self, table: Mapping[str, Any], origin: str = "scene.toml",
+                 _source: Optional[Tuple[str, str]] = None):
         self.table: Dict[str, Any] = copy.deepcopy(dict(table))
         self.origin = origin
+        # ("file", path) or ("text", text): where errors are located (see build).
+        self._source = _source
 
     @classmethod
     def from_file(cls, path: PathLike) -> "Scene":
@@ -55,13 +59,13 @@ class Scene:
         for body in table.get("soft_bodies", []):
             if isinstance(body, dict) and isinstance(body.get("path"), str) and not Path(body["path"]).is_absolute():
                 body["path"] = str((p.parent / body["path"]).resolve())
-        return cls(table, str(p))
+        return cls(table, str(p), ("file", str(p)))
 
     @classmethod
     def from_text(cls, text: str, origin: str = "scene.toml") -> "Scene":
         """Parses scene text; ``origin`` names it in messages."""
         try:
-            return cls(tomllib.loads(text), origin)
+            return cls(tomllib.loads(text), origin, ("text", text))
         except tomllib.TOMLDecodeError as e:
             raise ValueError(f"{origin}: TOML syntax error: {e}") from None
 
@@ -92,12 +96,12 @@ class Scene:
             elif _set_everywhere({k: v for k, v in t.items() if k != "simulation"}, key, value) == 0:
                 raise KeyError(f"'{key}' is not a key of scene '{self.name}'; give a dotted path "
                                f"such as 'cloths.0.structural.stiffness'")
-        return Scene(t, self.origin)
+        return Scene(t, self.origin, self._source)
 
     def build(self, dtype: Optional[str] = None) -> World:
         """The World of this scene (in its precision unless ``dtype`` is given)."""
         w = World.__new__(World)
-        w._load_scene_table(self.table, self.origin, dtype)
+        w._load_scene_table(self.table, self.origin, dtype, self._source)
         return w
 
     def __repr__(self) -> str:

@@ -1,19 +1,22 @@
 """``sprung.sweep``: run a scene for every combination of parameter values, on threads
 ("local": stepping releases the GIL) or on a Ray cluster ("ray", ``pip install sprung[ray]``).
-Both give the same rows: each run is deterministic and independent."""
+Both give the same rows: each run is deterministic and independent. Ctrl-C stops a local
+sweep within a step of each running combination and returns the rows so far, marked
+incomplete."""
 
 from __future__ import annotations
 
 import itertools
 import math
 import os
-from concurrent.futures import ThreadPoolExecutor
+import warnings
+from concurrent.futures import ThreadPoolExecutor, wait
 from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Union
 
 import numpy as np
 
 from ._scene import Scene
-from ._sprung import InstabilityError
+from ._sprung import InstabilityError, StopToken
 from ._trajectory import Trajectory
 
 Metric = Union[str, Callable[[Trajectory], Any]]
@@ -43,24 +46,77 @@ def _metric_values(metrics: Sequence[Metric], traj: Optional[Trajectory]) -> Dic
     return out
 
 
-def _run_task(task: Dict[str, Any]) -> Dict[str, Any]:
-    """One combination: build, run, measure. Module-level so that Ray can ship it."""
+#: The statuses of a row whose combination ran to its end.
+FINISHED = ("ok", "unstable")
+
+
+class SweepRows(list):
+    """The rows of a sweep (a list of dicts), with ``complete`` (False when Ctrl-C stopped
+    the sweep) and ``finished`` (the indices, in grid order, of the combinations that ran to
+    their end: status "ok" or "unstable"; the others are "interrupted" or "not run", with NaN
+    metrics). A DataFrame has the same two in ``df.attrs``."""
+
+    def __init__(self, rows: Sequence[Dict[str, Any]] = ()):
+        super().__init__(rows)
+        self.finished: List[int] = [i for i, r in enumerate(self) if r.get("status") in FINISHED]
+        self.complete: bool = len(self.finished) == len(self)
+
+
+def _row(task: Dict[str, Any], traj: Optional[Trajectory], status: str, error: Optional[str]) -> Dict[str, Any]:
     row: Dict[str, Any] = dict(task["params"])
-    scene = Scene(task["table"], task["origin"])
-    world = scene.build(task["dtype"])
-    try:
-        traj: Optional[Trajectory] = world.run(duration=task["duration"], steps=task["steps"],
-                                               record_every=task["record_every"])
-        status, error = "ok", None
-    except InstabilityError as e:
-        traj, status, error = None, "unstable", str(e)
     row.update(_metric_values(task["metrics"], traj))
     row["status"] = status
     row["error"] = error
     return row
 
 
+def _run_task(task: Dict[str, Any], stop: Optional[StopToken] = None) -> Dict[str, Any]:
+    """One combination: build, run, measure. Module-level so that Ray can ship it."""
+    scene = Scene(task["table"], task["origin"], task.get("source"))
+    world = scene.build(task["dtype"])
+    try:
+        traj: Optional[Trajectory] = world.run(duration=task["duration"], steps=task["steps"],
+                                               record_every=task["record_every"], stop=stop)
+        status, error = "ok", None
+    except InstabilityError as e:
+        traj, status, error = None, "unstable", str(e)
+    except KeyboardInterrupt as e:
+        if stop is None or not stop.stopped:
+            raise
+        traj, status, error = None, "interrupted", f"the sweep was interrupted ({e})"
+    return _row(task, traj, status, error)
+
+
+def _run_local(tasks: List[Dict[str, Any]], workers: Optional[int]) -> SweepRows:
+    """Every task on threads; on Ctrl-C, stops the running ones within a step (their rows
+    "interrupted"), starts no other ("not run") and returns what finished."""
+    stop = StopToken()
+    pool = ThreadPoolExecutor(max_workers=workers or os.cpu_count() or 1)
+    futures = [pool.submit(_run_task, t, stop) for t in tasks]
+    interrupted = False
+    try:
+        pending = set(futures)
+        while pending:
+            # A bounded wait: the main thread gets back to Python (and sees Ctrl-C) often.
+            _, pending = wait(pending, timeout=0.05)
+    except KeyboardInterrupt:
+        interrupted = True
+        stop.stop()
+        for f in futures:
+            f.cancel()
+    finally:
+        pool.shutdown(wait=True)
+    rows = [_row(t, None, "not run", "the sweep was interrupted before it started")
+            if f.cancelled() else f.result() for t, f in zip(tasks, futures)]
+    out = SweepRows(rows)
+    if interrupted and not out.complete:
+        warnings.warn(f"sweep interrupted: {len(out.finished)} of {len(out)} combinations finished "
+                      f"(the rows' status says which)", RuntimeWarning, stacklevel=3)
+    return out
+
+
 def _table(rows: List[Dict[str, Any]], as_frame: Optional[bool]) -> Any:
+    rows = rows if isinstance(rows, SweepRows) else SweepRows(rows)
     if as_frame is False:
         return rows
     try:
@@ -69,7 +125,10 @@ def _table(rows: List[Dict[str, Any]], as_frame: Optional[bool]) -> Any:
         if as_frame:
             raise ImportError("sweep(as_frame=True) needs pandas: pip install pandas") from None
         return rows
-    return pd.DataFrame(rows)
+    df = pd.DataFrame(list(rows))
+    df.attrs["complete"] = rows.complete
+    df.attrs["finished"] = list(rows.finished)
+    return df
 
 
 def sweep(scene: Union[Scene, str, "os.PathLike[str]"], grid: Mapping[str, Sequence[Any]],
@@ -80,6 +139,11 @@ def sweep(scene: Union[Scene, str, "os.PathLike[str]"], grid: Mapping[str, Seque
     ``grid`` (``{"dt": [...], "stiffness": [...]}``, keys as in ``Scene.with_values``) and
     returns one row per combination, in grid order: the parameters, each metric, ``status``
     ("ok" or "unstable": its metrics are NaN) and ``error``.
+
+    Ctrl-C during a local sweep stops the running combinations between two steps and
+    returns at once with the rows so far: those not finished have status "interrupted" (or
+    "not run") and NaN metrics, and the table says ``complete`` False and which rows
+    ``finished`` (attributes of the list, or ``df.attrs`` of a DataFrame).
 
     ``metric``: a name in ``sprung.METRICS``, a function of the Trajectory returning a number
     (or a dict of columns), or a list of those. ``steps``/``duration``/``record_every``
@@ -111,11 +175,10 @@ def sweep(scene: Union[Scene, str, "os.PathLike[str]"], grid: Mapping[str, Seque
     for combo in itertools.product(*(list(grid[k]) for k in keys)):
         params = dict(zip(keys, combo))
         s = base.with_values(params)
-        tasks.append({"params": params, "table": s.table, "origin": s.origin, "dtype": dtype, "steps": steps,
-                      "duration": duration, "record_every": record_every, "metrics": metrics})
+        tasks.append({"params": params, "table": s.table, "origin": s.origin, "source": s._source, "dtype": dtype,
+                      "steps": steps, "duration": duration, "record_every": record_every, "metrics": metrics})
     if backend == "local":
-        with ThreadPoolExecutor(max_workers=workers or os.cpu_count() or 1) as pool:
-            rows = list(pool.map(_run_task, tasks))
+        rows = _run_local(tasks, workers)
     elif backend == "ray":
         try:
             import ray

@@ -12,7 +12,8 @@ class Trajectory:
     """Frames of a run: ``t`` (F,) seconds, ``x`` and ``v`` (F, N, 3) positions and
     whole-step velocities (in the world's dtype), ``energy`` a dict of (F,) arrays (kinetic,
     each potential term, total, dissipated, injected, balance). ``status`` is "ok", or
-    "unstable" with ``error`` the message when the run blew up (then the frames stop there).
+    "unstable" with ``error`` the message when the run blew up, or "interrupted" (Ctrl-C or
+    a ``StopToken``): then the frames stop there.
     """
 
     def __init__(self, t: np.ndarray, x: np.ndarray, v: np.ndarray,

@@ -276,11 +276,17 @@ class World(_sprung.World):
 
     # ---- state ----
 
-    def step(self, steps: int = 1) -> None:
+    def step(self, steps: int = 1, *, stop: Optional[_sprung.StopToken] = None) -> None:
         """Advances ``steps`` fixed steps in Rust with the GIL released (other Python threads
-        run meanwhile). Ctrl-C stops it between two steps (KeyboardInterrupt); a blow-up raises
-        ``InstabilityError`` naming the step and the particle."""
-        super().step(_inputs.count("step steps", steps))
+        run meanwhile). Ctrl-C, or ``stop.stop()`` (a ``sprung.StopToken``) from another
+        thread, stops it between two steps (KeyboardInterrupt); a blow-up raises
+        ``InstabilityError`` naming the step and the particle.
+
+        While it steps, other threads can read ``x`` (a copy of the positions between two
+        steps: the reader waits for the step under way), ``t``, ``steps``, ``dt`` and the
+        counts; anything else raises RuntimeError ("this World is being stepped") until it
+        returns."""
+        super().step(_inputs.count("step steps", steps), _stop_token(stop))
 
     def apply_impulse(self, i: int, impulse: ArrayLike) -> None:
         """Applies an impulse J (N·s) to particle ``i`` now: v += J/m (a pinned one stays)."""
@@ -307,12 +313,15 @@ class World(_sprung.World):
         self._set_v(_inputs.vectors("set_v", v, self.n_particles, dtype=self.dtype))
 
     def run(self, duration: Optional[float] = None, steps: Optional[int] = None,
-            record_every: Optional[int] = None) -> Trajectory:
+            record_every: Optional[int] = None, *, stop: Optional[_sprung.StopToken] = None) -> Trajectory:
         """Runs ``duration`` seconds (or ``steps`` steps; a scene's own length by default),
         recording frame 0, every ``record_every`` steps and the last; returns a Trajectory.
 
-        The GIL is released while it runs; Ctrl-C stops it. On a blow-up it raises
-        ``InstabilityError`` whose ``trajectory`` holds the frames recorded until then.
+        The GIL is released while it runs (other threads may read ``x``, ``t`` and ``steps``,
+        as during ``step``). Ctrl-C or ``stop.stop()`` stops it with KeyboardInterrupt, and on
+        a blow-up it raises ``InstabilityError``: either exception's ``trajectory`` holds the
+        frames recorded until then. A recording that the memory available cannot hold raises
+        ``MemoryError`` (with the estimated bytes) before anything is allocated.
         """
         info = self.scene_info or {}
         if duration is not None and steps is not None:
@@ -330,12 +339,24 @@ class World(_sprung.World):
         steps = _inputs.count("run steps", steps)
         every = _inputs.count("run record_every", record_every if record_every is not None
                               else info.get("record_every", 1), 1)
-        data, err = self._run(steps, every)
+        data, err = self._run(steps, every, _stop_token(stop))
         traj = Trajectory(data["t"], data["x"], data["v"], dict(data["energy"]))
         if err is not None:
-            traj.status, traj.error = "unstable" if isinstance(err, _sprung.InstabilityError) else "error", str(err)
             if isinstance(err, _sprung.InstabilityError):
+                traj.status = "unstable"
+            elif isinstance(err, KeyboardInterrupt):
+                traj.status = "interrupted"
+            else:
+                traj.status = "error"
+            traj.error = str(err)
+            if isinstance(err, (_sprung.InstabilityError, KeyboardInterrupt)):
                 err.trajectory = traj
             raise err
         return traj
 
+
+
+def _stop_token(stop: Any) -> Optional[_sprung.StopToken]:
+    if stop is not None and not isinstance(stop, _sprung.StopToken):
+        raise TypeError(f"stop: expected a sprung.StopToken, got {type(stop).__name__}")
+    return stop
