@@ -112,11 +112,12 @@ def test_a_blow_up_in_contact_raises_instability_not_an_internal_error():
 
 def test_a_recording_too_large_for_memory_raises_memory_error_before_allocating():
     w = oscillator()
-    with pytest.raises(MemoryError, match=r"run: recording 1000000001 frames of 2 particles needs about "
+    # 10^12 frames: more than any machine has (10^9, about 254 GB, is refused on most too).
+    with pytest.raises(MemoryError, match=r"run: recording 1000000000001 frames of 2 particles needs about "
                                           r"[\d.]+ GB \((\d+) bytes\), more than the [\d.]+ GB of memory available") as e:
-        w.run(steps=10**9, record_every=1)
-    assert int(e.value.args[0].split("(")[1].split(" ")[0]) >= 10**9 * 2 * 2 * 3 * 8   # x and v alone
+        w.run(steps=10**12, record_every=1)
+    assert int(e.value.args[0].split("(")[1].split(" ")[0]) >= 10**12 * 2 * 2 * 3 * 8   # x and v alone
     assert w.steps == 0
     assert w.run(steps=100, record_every=10).frames == 11   # still usable
     with pytest.raises(MemoryError, match=r"frames of 2 worlds needs about"):
-        sprung.Batch([oscillator(), oscillator()]).run(steps=10**9, record_every=1)
+        sprung.Batch([oscillator(), oscillator()]).run(steps=10**12, record_every=1)
