@@ -114,6 +114,31 @@ pub struct ClothDesc {
     pub pins: Vec<(usize, usize)>,
 }
 
+impl ClothDesc {
+    /// The benchmark cloth of bench/cloth.toml (`sprung bench cloth`, the criterion benches):
+    /// an `n × n` grid 1 cm apart in the x–z plane, 1 g per particle, structural springs
+    /// 50 N/m (0.01 N·s/m), shear 20 N/m (0.005 N·s/m), bending i–i+2 5 N/m, pinned at (0, 0)
+    /// and (n − 1, 0). The caller adds gravity.
+    #[must_use]
+    pub fn bench(n: usize) -> Self {
+        ClothDesc {
+            name: "cloth".into(),
+            origin: [0.0, 0.0, 0.0],
+            u: [1.0, 0.0, 0.0],
+            v: [0.0, 0.0, 1.0],
+            width: n,
+            height: n,
+            spacing: 0.01,
+            particle_mass: 0.001,
+            radius: 0.0,
+            structural: SpringParams::new(50.0, 0.01),
+            shear: Some(SpringParams::new(20.0, 0.005)),
+            bending: Some(SpringParams::new(5.0, 0.0)),
+            pins: vec![(0, 0), (n.saturating_sub(1), 0)],
+        }
+    }
+}
+
 /// The particles, springs and triangles a body builder made.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BodyHandle {
