@@ -1,7 +1,8 @@
 //! # sprung
 //!
 //! A particle and mass-spring physics engine: explicit integrators (and the Boris pusher for
-//! charges), springs with damping, gravity (uniform and n-body, direct or Barnes–Hut), drag,
+//! charges), implicit Euler for stiff springs, rigid clusters by shape matching, springs
+//! with damping, gravity (uniform and n-body, direct or Barnes–Hut), drag,
 //! wind, buoyancy, electric and magnetic forces, control forces, impulses, teleports and
 //! explosions, ropes and cloth, energy accounting and a fixed-step loop for games. Every
 //! formula is the one in `physics.md`; sections are cited in the code.
@@ -38,6 +39,7 @@ pub mod model;
 pub mod parallel;
 pub mod plasticity;
 pub mod real;
+pub mod shape_match;
 pub mod simd;
 pub mod spring_plan;
 pub mod state;
@@ -59,5 +61,6 @@ pub use integrators::IntegratorKind;
 pub use model::{Body, BodyKind, Model, SpringFamily, SpringParams, Springs};
 pub use plasticity::{BrokenSpring, SpringLimits};
 pub use real::{Real, Vec3, Vector3, vec3};
+pub use shape_match::RigidCluster;
 pub use state::{State, VelocityLayout};
 pub use world::World;

@@ -5,7 +5,7 @@
 //! 2. advance time;
 //! 3. apply the impulses and teleports queued or scheduled for this step;
 //! 4. check that every position and velocity is finite;
-//! 5. attachments, contacts, plasticity and breaking (world/post.rs);
+//! 5. attachments, rigid clusters, contacts, plasticity and breaking (world/post.rs);
 //! 6. account the energy removed by damping and put in by control.
 
 use crate::control::Control;
@@ -13,10 +13,13 @@ use crate::damping::VelocityDamping;
 use crate::error::{Error, Result, positive};
 use crate::fixed_step::{FixedStepLoop, FrameSteps};
 use crate::forces::{ControlForce, Force, SpringForces};
-use crate::integrators::{Finite, Integrator, IntegratorKind, System};
+use crate::integrators::{
+    Finite, Integrator, IntegratorKind, SolverReport, SolverSettings, System,
+};
 use crate::model::Model;
 use crate::parallel;
 use crate::real::{Real, Vec3, Vector3, to_f64};
+use crate::shape_match::RigidCluster;
 use crate::state::State;
 
 mod energy;
@@ -50,6 +53,8 @@ pub struct World<R: Real> {
     post: post::PostStep<R>,
     /// Whether integrators may fuse the spring sum with their update.
     fused: bool,
+    /// The linear solve's settings (implicit Euler), kept across changes of integrator.
+    solver: SolverSettings,
 }
 
 macro_rules! system {
@@ -106,6 +111,7 @@ impl<R: Real> World<R> {
             steps_at_origin: 0,
             post: post::PostStep::default(),
             fused: true,
+            solver: SolverSettings::default(),
         };
         w.time_origin = w.state.t;
         w.restart_from_whole_step();
@@ -156,6 +162,9 @@ impl<R: Real> World<R> {
     pub fn step(&mut self) -> Result<()> {
         let dt = R::lit(self.dt);
         let c = self.damping.factor(self.dt);
+        // (Before the rates: whether the total cached at the last step is still valid is
+        // known from them.)
+        let numerical = self.numerical_begin();
         let rates_before = if self.track_energy {
             Some(self.current_rates())
         } else {
@@ -192,6 +201,9 @@ impl<R: Real> World<R> {
                 let ke = self.kinetic_energy_of(&self.v_whole);
                 self.energy.dissipated += ke * (1.0 / (c * c) - 1.0);
             }
+        }
+        if let Some(before) = numerical {
+            self.numerical_end(before);
         }
         Ok(())
     }
@@ -258,6 +270,7 @@ impl<R: Real> World<R> {
     pub fn set_integrator(&mut self, kind: IntegratorKind) {
         let v = self.velocities();
         self.integrator = kind.create::<R>();
+        self.integrator.set_solver(self.solver);
         self.state.v = v;
         self.restart_from_whole_step();
     }
@@ -308,6 +321,53 @@ impl<R: Real> World<R> {
         }));
         self.restart_from_whole_step();
         Ok(())
+    }
+
+    /// Sets the tolerance (relative residual) and iteration cap of the linear solve of
+    /// implicit Euler; kept when the integrator changes. Errors for a tolerance outside
+    /// (0, 1) or a cap of 0.
+    pub fn set_solver_settings(&mut self, settings: SolverSettings) -> Result<()> {
+        settings.validate()?;
+        self.solver = settings;
+        self.integrator.set_solver(settings);
+        Ok(())
+    }
+
+    /// The linear solve's settings (implicit Euler).
+    #[must_use]
+    pub fn solver_settings(&self) -> SolverSettings {
+        self.solver
+    }
+
+    /// What the last step's linear solve did (iterations, relative residual), for an
+    /// integrator that solves one (implicit Euler); `None` for the others.
+    #[must_use]
+    pub fn solver_report(&self) -> Option<SolverReport> {
+        self.integrator.solver_report()
+    }
+
+    /// Makes `particles` a rigid cluster matched to its present shape each step with
+    /// `stiffness` in (0, 1] (1: rigid; shape_match.rs); returns its index. Errors for an
+    /// empty list, an index out of range, a particle listed twice, a stiffness outside
+    /// (0, 1], fewer than 3 particles or all on one line, or all pinned.
+    pub fn add_rigid_cluster(&mut self, particles: &[usize], stiffness: f64) -> Result<usize> {
+        let c = RigidCluster::new(&self.model, &self.state.x, particles, stiffness)?;
+        self.post.clusters.push(c);
+        Ok(self.post.clusters.len() - 1)
+    }
+
+    /// The rigid clusters, in the order they are projected.
+    #[must_use]
+    pub fn rigid_clusters(&self) -> &[RigidCluster] {
+        &self.post.clusters
+    }
+
+    /// Energy removed so far by rigid clusters pulling particles to their shape, joules
+    /// (negative where they added more than they removed); part of the dissipated (or
+    /// injected) book.
+    #[must_use]
+    pub fn cluster_dissipated(&self) -> f64 {
+        self.post.cluster_dissipated
     }
 
     /// The model.

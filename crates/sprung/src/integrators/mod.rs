@@ -8,6 +8,7 @@
 
 mod boris;
 mod euler;
+mod implicit_euler;
 mod leapfrog;
 mod rk4;
 mod symplectic_euler;
@@ -16,6 +17,7 @@ mod verlet;
 
 pub use boris::Boris;
 pub use euler::Euler;
+pub use implicit_euler::{ImplicitEuler, SolverReport, SolverSettings};
 pub use leapfrog::Leapfrog;
 pub use rk4::Rk4;
 pub use symplectic_euler::SymplecticEuler;
@@ -46,11 +48,14 @@ pub enum IntegratorKind {
     Rk4,
     /// Boris pusher (drift–kick–drift): order 2; rotates velocities exactly in a magnetic field.
     Boris,
+    /// Implicit (backward) Euler, one Newton step per dt with a conjugate-gradient solve:
+    /// order 1, dissipative, stable for stiff springs at any ω·dt.
+    ImplicitEuler,
 }
 
 impl IntegratorKind {
     /// Every integrator, in the order of physics.md §2.
-    pub const ALL: [IntegratorKind; 7] = [
+    pub const ALL: [IntegratorKind; 8] = [
         IntegratorKind::Euler,
         IntegratorKind::SymplecticEuler,
         IntegratorKind::Leapfrog,
@@ -58,6 +63,7 @@ impl IntegratorKind {
         IntegratorKind::Verlet,
         IntegratorKind::Rk4,
         IntegratorKind::Boris,
+        IntegratorKind::ImplicitEuler,
     ];
 
     /// The name used in scene files and on the command line.
@@ -71,6 +77,7 @@ impl IntegratorKind {
             IntegratorKind::Verlet => "verlet",
             IntegratorKind::Rk4 => "rk4",
             IntegratorKind::Boris => "boris",
+            IntegratorKind::ImplicitEuler => "implicit_euler",
         }
     }
 
@@ -96,7 +103,9 @@ impl IntegratorKind {
     #[must_use]
     pub fn order(self) -> u32 {
         match self {
-            IntegratorKind::Euler | IntegratorKind::SymplecticEuler => 1,
+            IntegratorKind::Euler
+            | IntegratorKind::SymplecticEuler
+            | IntegratorKind::ImplicitEuler => 1,
             IntegratorKind::Leapfrog
             | IntegratorKind::VelocityVerlet
             | IntegratorKind::Verlet
@@ -108,7 +117,10 @@ impl IntegratorKind {
     /// Whether the method is symplectic (bounded energy error for ω·dt < 2).
     #[must_use]
     pub fn is_symplectic(self) -> bool {
-        !matches!(self, IntegratorKind::Euler | IntegratorKind::Rk4)
+        !matches!(
+            self,
+            IntegratorKind::Euler | IntegratorKind::Rk4 | IntegratorKind::ImplicitEuler
+        )
     }
 
     /// Force evaluations per step.
@@ -128,6 +140,7 @@ impl IntegratorKind {
             IntegratorKind::Verlet => Box::new(Verlet::default()),
             IntegratorKind::Rk4 => Box::new(Rk4::default()),
             IntegratorKind::Boris => Box::new(Boris::default()),
+            IntegratorKind::ImplicitEuler => Box::new(ImplicitEuler::default()),
         }
     }
 }
@@ -350,6 +363,18 @@ pub trait Integrator<R: Real>: Send + Sync {
         old: R,
         new: R,
     ) -> Result<()>;
+
+    /// What the linear solve of the last step did, for an integrator that solves one
+    /// (implicit Euler); `None` for the others.
+    fn solver_report(&self) -> Option<SolverReport> {
+        None
+    }
+
+    /// Sets the linear solve's tolerance and iteration cap; returns whether this integrator
+    /// has a linear solve (the others ignore the settings).
+    fn set_solver(&mut self, _settings: SolverSettings) -> bool {
+        false
+    }
 }
 
 /// Whether a force is the model's springs (summed last, and fused with the update).

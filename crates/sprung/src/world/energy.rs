@@ -4,6 +4,7 @@
 use super::World;
 use crate::energy::EnergyReport;
 use crate::forces::{Force, ForceContext};
+use crate::integrators::IntegratorKind;
 use crate::parallel;
 use crate::real::{Real, Vec3, Vector3};
 
@@ -16,6 +17,12 @@ pub(super) struct EnergyAccount {
     pub(super) injected: f64,
     /// (dissipation, input) power at the current state, watts, if known.
     pub(super) rates: Option<(f64, f64)>,
+    /// Total energy at the end of the last step, joules; valid while `rates` is `Some`
+    /// (whatever changes the state clears `rates`).
+    pub(super) total_now: Option<f64>,
+    /// Energy the integrator itself removed so far (implicit Euler), joules; part of
+    /// `dissipated` (or, where negative, of `injected`).
+    pub(super) numerical: f64,
 }
 
 impl<R: Real> World<R> {
@@ -58,6 +65,43 @@ impl<R: Real> World<R> {
             dissipated: self.energy.dissipated,
             injected: self.energy.injected,
         }
+    }
+
+    /// Energy removed by the integrator itself so far (implicit Euler's numerical
+    /// dissipation), joules; counted in `EnergyReport::dissipated`. A step that gained
+    /// energy (which the linearised step can, by a little, on a nonlinear spring) has the
+    /// gain counted as injected instead, and subtracted here.
+    #[must_use]
+    pub fn numerical_dissipated(&self) -> f64 {
+        self.energy.numerical
+    }
+
+    /// Before a step of an integrator that dissipates energy numerically (implicit Euler):
+    /// the total energy and the dissipated and injected books now.
+    pub(super) fn numerical_begin(&mut self) -> Option<[f64; 3]> {
+        if !self.track_energy || self.integrator.kind() != IntegratorKind::ImplicitEuler {
+            return None;
+        }
+        let total = match (self.energy.rates, self.energy.total_now) {
+            (Some(_), Some(total)) => total,
+            _ => self.energy().total,
+        };
+        Some([total, self.energy.dissipated, self.energy.injected])
+    }
+
+    /// After the step: the energy lost beyond what the other books counted over it is the
+    /// integrator's own (measured, as implicit Euler has no per-step closed form for it).
+    pub(super) fn numerical_end(&mut self, before: [f64; 3]) {
+        let total = self.energy().total;
+        let counted = (self.energy.dissipated - before[1]) - (self.energy.injected - before[2]);
+        let net = before[0] - total - counted;
+        if net >= 0.0 {
+            self.energy.dissipated += net;
+        } else {
+            self.energy.injected -= net;
+        }
+        self.energy.numerical += net;
+        self.energy.total_now = Some(total);
     }
 
     /// Fills `v_whole` and returns ½·Σ m|v|² over moving particles.

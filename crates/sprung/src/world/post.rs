@@ -1,6 +1,7 @@
 //! The stages of `World::step` after integration and the discontinuities (physics.md §1:
 //! "resolve positional constraints and collisions"), in this order:
-//! attachments (attach.rs) → contacts (collide/) → plasticity and breaking (plasticity.rs).
+//! attachments (attach.rs) → rigid clusters (shape_match.rs) → contacts (collide/) →
+//! plasticity and breaking (plasticity.rs).
 //! Each is skipped when the world has none of it.
 
 use glam::DVec3;
@@ -35,6 +36,10 @@ pub(super) struct PostStep<R: Real> {
     broken: Vec<BrokenSpring>,
     creep_scratch: Vec<f64>,
     contact_dissipated: f64,
+    /// Rigid clusters (shape_match.rs), in the order added.
+    pub(super) clusters: Vec<crate::shape_match::RigidCluster>,
+    /// Energy the clusters removed so far (negative: added), joules.
+    pub(super) cluster_dissipated: f64,
 }
 
 impl<R: Real> PostStep<R> {
@@ -180,12 +185,41 @@ impl<R: Real> World<R> {
         if !self.post.attachments.is_empty() {
             self.apply_attachments();
         }
+        if !self.post.clusters.is_empty() {
+            self.apply_shape_matching();
+        }
         if self.post.contacts() {
             self.resolve_contacts();
         }
         if !self.model.springs.limits.is_empty() {
             self.update_topology();
         }
+    }
+
+    /// The rigid-cluster stage: each cluster moved toward its shape in turn, on whole-step
+    /// velocities; the energy it removes (measured: kinetic plus every potential, before
+    /// and after) is dissipated, or injected where it adds some.
+    fn apply_shape_matching(&mut self) {
+        let mut v = self.velocities();
+        let mut x = self.state.x.clone();
+        let before = self
+            .track_energy
+            .then(|| self.kinetic_energy_of(&v) + self.potential_at(&x, &v));
+        let mut clusters = std::mem::take(&mut self.post.clusters);
+        for c in &mut clusters {
+            c.project(&self.model, &mut x, &mut v, self.dt);
+        }
+        self.post.clusters = clusters;
+        if let Some(before) = before {
+            let net = before - self.kinetic_energy_of(&v) - self.potential_at(&x, &v);
+            if net >= 0.0 {
+                self.energy.dissipated += net;
+            } else {
+                self.energy.injected -= net;
+            }
+            self.post.cluster_dissipated += net;
+        }
+        self.set_whole_step(Some(&x), v);
     }
 
     /// Sets positions and whole-step velocities after a stage changed them (or the forces)

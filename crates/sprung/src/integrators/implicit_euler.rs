@@ -1,0 +1,413 @@
+//! Implicit (backward) Euler for stiff springs, linearised once per step (Baraff and Witkin
+//! 1998, "Large steps in cloth simulation"): one Newton step of
+//! v₁ = v₀ + dt·M⁻¹·f(x₀ + dt·v₁, v₁), x₁ = x₀ + dt·v₁.
+//!
+//! With the spring Jacobians ∂f/∂x and ∂f/∂v at (x₀, v₀), the velocity change Δv solves
+//!
+//! (M − dt²·∂f/∂x − dt·∂f/∂v)·Δv = dt·(f₀ + dt·∂f/∂x·v₀),
+//!
+//! then v₁ = c·v₀ + Δv (c: the velocity damping factor of the step) and x₁ = x₀ + dt·v₁. Only
+//! the springs are implicit: every other force is in f₀ (the accelerations the system gives
+//! at the start of the step). The matrix is symmetric and, with the clamp below, positive
+//! definite, so the system is solved by conjugate gradients preconditioned with the inverse
+//! of each particle's 3×3 diagonal block, matrix-free: each product sums the springs' 3×3
+//! blocks. Pinned and kinematic particles (w = 0) are filtered out of the system (their Δv is
+//! zero), as Baraff and Witkin do. Where no spring joins a free particle to a pinned one, a
+//! uniform Δv is an eigenvector of the matrix (A·c = M·c), and the mean of the residual the
+//! iterations leave is taken out exactly afterwards: the momentum then changes by
+//! dt·Σ f₀ to rounding, whatever the tolerance.
+//!
+//! A spring from a to b with d = x_b − x_a, L = |d|, d̂ = d/L gives f_a = [k(L − ℓ) +
+//! k_D·d̂·(v_b − v_a)]·d̂ (forces/springs.rs), whose blocks are
+//! ∂f_a/∂x_b = K = k·[(1 − ℓ/L)·(I − d̂d̂ᵀ) + d̂d̂ᵀ] and ∂f_a/∂v_b = D = k_D·d̂d̂ᵀ
+//! (∂f_a/∂x_a = −K, and so on; the damping force's change with the direction is left out).
+//! Under compression (L < ℓ) the transverse term (1 − ℓ/L) is negative and K indefinite; it
+//! is clamped at 0 (the standard definiteness fix), which keeps the system positive
+//! definite and the step stable, at the price of treating the transverse stiffness of a
+//! compressed spring as zero (the step is still consistent: the force f₀ is exact).
+//!
+//! The solve runs in `f64` whatever the precision of the world. Each spring's block is
+//! computed into a per-spring array and each particle gathers its springs through the
+//! model's incidence in a fixed order; dot products are the chunked sums of
+//! [`crate::parallel`]: the result is the same bits for any thread count.
+//!
+//! Implicit Euler removes energy (order 1, amplification 1/(1 + ω²dt²) per step on an
+//! undamped oscillator's energy, roughly): the world counts what a step loses beyond the
+//! other books as dissipated (world/energy.rs).
+
+use glam::{DMat3, DVec3};
+
+use super::{Finite, Integrator, IntegratorKind, System, scratch};
+use crate::error::{Error, Result};
+use crate::model::Model;
+use crate::parallel;
+use crate::real::{Real, Vec3, Vector3, to_f64, vec3_from};
+use crate::state::{State, VelocityLayout};
+
+/// Settings of the linear solve of [`ImplicitEuler`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SolverSettings {
+    /// The solve stops when |r| ≤ tolerance·|b| (relative residual).
+    pub tolerance: f64,
+    /// At most this many conjugate-gradient iterations per step.
+    pub max_iterations: u32,
+}
+
+impl Default for SolverSettings {
+    fn default() -> Self {
+        Self {
+            tolerance: 1e-6,
+            max_iterations: 200,
+        }
+    }
+}
+
+impl SolverSettings {
+    /// Checks that the tolerance is in (0, 1) and the cap at least 1.
+    pub fn validate(&self) -> Result<()> {
+        let in_range = self.tolerance > 0.0 && self.tolerance < 1.0;
+        if !in_range {
+            return Err(Error::invalid(
+                "solver tolerance",
+                format!(
+                    "must be a relative residual in (0, 1), got {}",
+                    self.tolerance
+                ),
+            ));
+        }
+        if self.max_iterations == 0 {
+            return Err(Error::invalid(
+                "solver max_iterations",
+                "must be at least 1, got 0",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// What the linear solve of the last step did.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SolverReport {
+    /// Conjugate-gradient iterations taken (0 when the right-hand side was zero).
+    pub iterations: u32,
+    /// Relative residual |b − A·Δv| / |b| at the end (0 when b was zero).
+    pub residual: f64,
+    /// Whether the residual reached the tolerance within the iteration cap.
+    pub converged: bool,
+}
+
+/// Implicit Euler with a preconditioned conjugate-gradient solve.
+#[derive(Debug, Default)]
+pub struct ImplicitEuler<R: Real> {
+    settings: SolverSettings,
+    report: SolverReport,
+    /// Accelerations at the start of the step.
+    a: Vec<Vec3<R>>,
+    work: Work,
+}
+
+/// Scratch arrays of the solve, reused every step.
+#[derive(Debug, Default)]
+struct Work {
+    /// Per spring: S = dt²·K + dt·D, the block the system adds for it.
+    s: Vec<DMat3>,
+    /// Per spring: a spring's term of a product, or of the right-hand side.
+    t: Vec<DVec3>,
+    /// Per particle: the inverse of its diagonal block (zero for filtered particles).
+    pinv: Vec<DMat3>,
+    b: Vec<DVec3>,
+    dv: Vec<DVec3>,
+    r: Vec<DVec3>,
+    z: Vec<DVec3>,
+    p: Vec<DVec3>,
+    q: Vec<DVec3>,
+}
+
+impl<R: Real> ImplicitEuler<R> {
+    /// An implicit Euler with these solver settings.
+    #[must_use]
+    pub fn new(settings: SolverSettings) -> Self {
+        Self {
+            settings,
+            ..Self::default()
+        }
+    }
+}
+
+/// The blocks K (stiffness) and S = dt²·K + dt·D of spring `s` at `x`.
+fn spring_blocks<R: Real>(model: &Model<R>, x: &[Vec3<R>], s: usize, dt: f64) -> (DMat3, DMat3) {
+    let sp = &model.springs;
+    let (a, b) = (sp.a[s] as usize, sp.b[s] as usize);
+    let d = DVec3::from(to_f64::<R>(x[b])) - DVec3::from(to_f64::<R>(x[a]));
+    let len = d.length();
+    if len == 0.0 || !len.is_finite() {
+        return (DMat3::ZERO, DMat3::ZERO);
+    }
+    let n = d / len;
+    let nn = DMat3::from_cols(n * n.x, n * n.y, n * n.z);
+    let (k, kd, rest) = (
+        sp.stiffness[s].as_f64(),
+        sp.damping[s].as_f64(),
+        sp.rest_length[s].as_f64(),
+    );
+    // The standard definiteness fix: under compression (L < ℓ) the transverse term would be
+    // negative; it is clamped at 0 so that K stays positive semi-definite.
+    let transverse = (1.0 - rest / len).max(0.0);
+    let kk = (DMat3::IDENTITY - nn) * (k * transverse) + nn * k;
+    let ss = kk * (dt * dt) + nn * (kd * dt);
+    (kk, ss)
+}
+
+/// `out[i] = Σ_{springs s of i} ± t[s]`: + where i is the spring's `a` end, − where it is `b`.
+fn gather<R: Real>(model: &Model<R>, t: &[DVec3], out: &mut [DVec3]) {
+    let inc = model.incidence();
+    parallel::for_each(out, |i, o| {
+        let mut sum = DVec3::ZERO;
+        for &e in &inc.entries[inc.offsets[i] as usize..inc.offsets[i + 1] as usize] {
+            let ts = t[(e >> 1) as usize];
+            if e & 1 == 0 {
+                sum += ts;
+            } else {
+                sum -= ts;
+            }
+        }
+        *o = sum;
+    });
+}
+
+fn dot(a: &[DVec3], b: &[DVec3]) -> f64 {
+    parallel::sum(a.len(), |i| a[i].dot(b[i]))
+}
+
+impl Work {
+    /// `q = A·p` with A = M + Σ_s S_s ⊗ [[1, −1], [−1, 1]], rows and columns of the
+    /// filtered particles dropped (their `p` is zero, their `q` set to zero).
+    fn product<R: Real>(&mut self, model: &Model<R>) {
+        let sp = &model.springs;
+        let (s, p) = (&self.s, &self.p);
+        // S_s·(p_b − p_a) is the force-like term on the a end (and minus it on b); A·p has
+        // S_s·(p_a − p_b) on a, so the gather subtracts.
+        parallel::for_each(&mut self.t, |k, tk| {
+            *tk = s[k] * (p[sp.a[k] as usize] - p[sp.b[k] as usize]);
+        });
+        gather(model, &self.t, &mut self.q);
+        let w = &model.inv_mass;
+        let m = &model.mass;
+        parallel::for_each(&mut self.q, |i, qi| {
+            *qi = if w[i] == R::zero() {
+                DVec3::ZERO
+            } else {
+                *qi + p[i] * m[i].as_f64()
+            };
+        });
+    }
+
+    /// `z = P⁻¹·r`.
+    fn precondition(&mut self) {
+        let (pinv, r) = (&self.pinv, &self.r);
+        parallel::for_each(&mut self.z, |i, zi| *zi = pinv[i] * r[i]);
+    }
+}
+
+impl<R: Real> Integrator<R> for ImplicitEuler<R> {
+    fn kind(&self) -> IntegratorKind {
+        IntegratorKind::ImplicitEuler
+    }
+
+    fn start(&mut self, _sys: &mut System<R>, state: &mut State<R>, _dt: R) {
+        state.layout = VelocityLayout::WholeStep;
+        state.x_prev.clear();
+    }
+
+    fn step(&mut self, sys: &mut System<R>, state: &mut State<R>, dt: R, damping: R) -> Finite {
+        let n = state.len();
+        let h = dt.as_f64();
+        scratch(&mut self.a, n);
+        sys.acceleration(state.t, &state.x, &state.v, &mut self.a);
+        let model = sys.model;
+        let ns = model.springs.len();
+        let w = &mut self.work;
+        for buf in [&mut w.b, &mut w.dv, &mut w.r, &mut w.z, &mut w.p, &mut w.q] {
+            scratch(buf, n);
+        }
+        scratch(&mut w.pinv, n);
+        scratch(&mut w.s, ns);
+        scratch(&mut w.t, ns);
+
+        // The blocks of every spring, and its term dt²·K·(v_b − v_a) of the right-hand side.
+        let (x, v) = (&state.x, &state.v);
+        let sp = &model.springs;
+        parallel::for_each2(&mut w.s, &mut w.t, |k, sk, tk| {
+            let (kk, ss) = spring_blocks(model, x, k, h);
+            *sk = ss;
+            let dv = DVec3::from(to_f64::<R>(v[sp.b[k] as usize]))
+                - DVec3::from(to_f64::<R>(v[sp.a[k] as usize]));
+            *tk = kk * dv * (h * h);
+        });
+        gather(model, &w.t, &mut w.b);
+        // b = dt·m·a₀ + dt²·(∂f/∂x·v₀); the diagonal blocks m·I + Σ S_s, inverted.
+        let inc = model.incidence();
+        let (a, s) = (&self.a, &w.s);
+        parallel::for_each2(&mut w.b, &mut w.pinv, |i, bi, pi| {
+            if model.inv_mass[i] == R::zero() {
+                *bi = DVec3::ZERO;
+                *pi = DMat3::ZERO;
+                return;
+            }
+            let m = model.mass[i].as_f64();
+            *bi += DVec3::from(to_f64::<R>(a[i])) * (m * h);
+            let mut diag = DMat3::IDENTITY * m;
+            for &e in &inc.entries[inc.offsets[i] as usize..inc.offsets[i + 1] as usize] {
+                diag += s[(e >> 1) as usize];
+            }
+            *pi = diag.inverse();
+        });
+
+        self.report = self.solve(model);
+        // Without a spring to a pinned particle, A·c = M·c for a uniform c: the exact Δv
+        // changes the momentum by exactly Σ b, and the residual's sum is what the
+        // iterations left of that. Taking it out (a uniform correction) makes the momentum
+        // change dt·Σ f₀ to rounding, as for the explicit methods.
+        let sp = &model.springs;
+        let w = &model.inv_mass;
+        let held = (0..ns).any(|k| {
+            (w[sp.a[k] as usize] == R::zero()) != (w[sp.b[k] as usize] == R::zero())
+        });
+        if !held && self.report.iterations > 0 {
+            self.remove_mean_residual(model);
+        }
+
+        // v₁ = c·v₀ + Δv, x₁ = x₀ + dt·v₁.
+        let dv = &self.work.dv;
+        let State { x, v, .. } = state;
+        parallel::for_each2(x, v, |i, xi, vi| {
+            *vi = *vi * damping + vec3_from::<R>(dv[i].to_array());
+            *xi += *vi * dt;
+        });
+        Finite::Unchecked
+    }
+
+    fn velocity(&mut self, _sys: &mut System<R>, state: &State<R>, _dt: R, out: &mut [Vec3<R>]) {
+        out.copy_from_slice(&state.v);
+    }
+
+    fn add_velocity(&mut self, state: &mut State<R>, i: usize, dv: Vec3<R>, _dt: R) {
+        state.v[i] += dv;
+    }
+
+    fn teleport(&mut self, state: &mut State<R>, i: usize, d: Vec3<R>) {
+        state.x[i] += d;
+    }
+
+    fn change_dt(
+        &mut self,
+        _sys: &mut System<R>,
+        _state: &mut State<R>,
+        _old: R,
+        _new: R,
+    ) -> Result<()> {
+        Ok(())
+    }
+
+    fn solver_report(&self) -> Option<SolverReport> {
+        Some(self.report)
+    }
+
+    fn set_solver(&mut self, settings: SolverSettings) -> bool {
+        self.settings = settings;
+        true
+    }
+}
+
+impl<R: Real> ImplicitEuler<R> {
+    /// Δv += ρ/Σm and r −= m·ρ/Σm over the free particles, ρ = Σ r: the residual then sums
+    /// to zero; the report's residual is updated.
+    fn remove_mean_residual(&mut self, model: &Model<R>) {
+        let w = &mut self.work;
+        let (inv, mass) = (&model.inv_mass, &model.mass);
+        let free_mass = |i: usize| {
+            if inv[i] == R::zero() {
+                0.0
+            } else {
+                mass[i].as_f64()
+            }
+        };
+        let total = parallel::sum(w.r.len(), &free_mass);
+        if total == 0.0 {
+            return;
+        }
+        let r = &w.r;
+        let rho = DVec3::new(
+            parallel::sum(r.len(), |i| r[i].x),
+            parallel::sum(r.len(), |i| r[i].y),
+            parallel::sum(r.len(), |i| r[i].z),
+        );
+        let delta = rho / total;
+        parallel::for_each2(&mut w.dv, &mut w.r, |i, dvi, ri| {
+            let m = free_mass(i);
+            if m > 0.0 {
+                *dvi += delta;
+                *ri -= delta * m;
+            }
+        });
+        let b_norm = dot(&w.b, &w.b).sqrt();
+        let residual = dot(&w.r, &w.r).sqrt() / b_norm;
+        self.report.residual = residual;
+        self.report.converged = residual <= self.settings.tolerance;
+    }
+
+    /// Preconditioned conjugate gradients on A·Δv = b from Δv = 0 (`work.b` and `work.pinv`
+    /// filled); leaves Δv in `work.dv`.
+    fn solve(&mut self, model: &Model<R>) -> SolverReport {
+        let w = &mut self.work;
+        let SolverSettings {
+            tolerance,
+            max_iterations,
+        } = self.settings;
+        w.dv.fill(DVec3::ZERO);
+        w.r.copy_from_slice(&w.b);
+        let b_norm = dot(&w.b, &w.b).sqrt();
+        if b_norm == 0.0 {
+            return SolverReport {
+                iterations: 0,
+                residual: 0.0,
+                converged: true,
+            };
+        }
+        w.precondition();
+        w.p.copy_from_slice(&w.z);
+        let mut rz = dot(&w.r, &w.z);
+        let mut residual = 1.0;
+        let mut iterations = 0;
+        while iterations < max_iterations {
+            w.product(model);
+            let pq = dot(&w.p, &w.q);
+            // A zero (or, by rounding, negative) curvature: nothing more to gain.
+            if pq.is_nan() || pq <= 0.0 {
+                break;
+            }
+            let alpha = rz / pq;
+            let (p, q) = (&w.p, &w.q);
+            parallel::for_each2(&mut w.dv, &mut w.r, |i, xi, ri| {
+                *xi += p[i] * alpha;
+                *ri -= q[i] * alpha;
+            });
+            iterations += 1;
+            residual = dot(&w.r, &w.r).sqrt() / b_norm;
+            if residual <= tolerance {
+                break;
+            }
+            w.precondition();
+            let rz_new = dot(&w.r, &w.z);
+            let beta = rz_new / rz;
+            rz = rz_new;
+            let z = &w.z;
+            parallel::for_each(&mut w.p, |i, pi| *pi = z[i] + *pi * beta);
+        }
+        SolverReport {
+            iterations,
+            residual,
+            converged: residual <= tolerance,
+        }
+    }
+}
