@@ -270,9 +270,8 @@ impl<R: Real> Integrator<R> for ImplicitEuler<R> {
         // change dt·Σ f₀ to rounding, as for the explicit methods.
         let sp = &model.springs;
         let w = &model.inv_mass;
-        let held = (0..ns).any(|k| {
-            (w[sp.a[k] as usize] == R::zero()) != (w[sp.b[k] as usize] == R::zero())
-        });
+        let held = (0..ns)
+            .any(|k| (w[sp.a[k] as usize] == R::zero()) != (w[sp.b[k] as usize] == R::zero()));
         if !held && self.report.iterations > 0 {
             self.remove_mean_residual(model);
         }
