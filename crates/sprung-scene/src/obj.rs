@@ -107,11 +107,10 @@ fn bad_line(text: &str, e: &tobj::LoadError) -> Option<usize> {
             (Some("vt"), E::TexcoordParseError) => !numbers(&rest, 2),
             (Some("vn"), E::NormalParseError) => !numbers(&rest, 3),
             (Some("f" | "l"), E::FaceParseError) => rest.iter().any(|w| vertex(w).is_none()),
-            (Some("f" | "l"), E::FaceVertexOutOfBounds) => {
-                rest.iter()
-                    .filter_map(vertex)
-                    .any(|i| if i > 0 { i > total } else { seen + i < 0 })
-            }
+            (Some("f" | "l"), E::FaceVertexOutOfBounds) => rest
+                .iter()
+                .filter_map(vertex)
+                .any(|i| if i > 0 { i > total } else { seen + i < 0 }),
             _ => false,
         };
         if bad {
