@@ -42,6 +42,7 @@ pub mod simd;
 pub mod spring_plan;
 pub mod state;
 pub mod world;
+pub mod xpbd;
 
 pub use attach::{AttachTarget, Attachment};
 pub use builder::{
@@ -61,3 +62,4 @@ pub use plasticity::{BrokenSpring, SpringLimits};
 pub use real::{Real, Vec3, Vector3, vec3};
 pub use state::{State, VelocityLayout};
 pub use world::World;
+pub use xpbd::{Xpbd, XpbdSettings};

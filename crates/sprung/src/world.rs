@@ -150,6 +150,9 @@ impl<R: Real> World<R> {
     pub fn set_energy_tracking(&mut self, on: bool) {
         self.track_energy = on;
         self.energy.rates = None;
+        if let Some(c) = self.integrator.constraints_mut() {
+            c.set_energy_tracking(on);
+        }
     }
 
     /// Advances one fixed step.
@@ -183,6 +186,9 @@ impl<R: Real> World<R> {
         self.post_stages();
         // 6. Energy removed and put in over this step (trapezoid rule on the powers).
         if let Some((d0, p0)) = rates_before {
+            if let Some(c) = self.integrator.constraints_mut() {
+                self.energy.dissipated += c.take_dissipated();
+            }
             let (d1, p1) = self.current_rates();
             self.energy.dissipated += 0.5 * self.dt * (d0 + d1);
             self.energy.injected += 0.5 * self.dt * (p0 + p1);
@@ -258,8 +264,27 @@ impl<R: Real> World<R> {
     pub fn set_integrator(&mut self, kind: IntegratorKind) {
         let v = self.velocities();
         self.integrator = kind.create::<R>();
+        if let Some(c) = self.integrator.constraints_mut() {
+            c.set_energy_tracking(self.track_energy);
+        }
         self.state.v = v;
         self.restart_from_whole_step();
+    }
+
+    /// Switches to the XPBD solver with these settings, keeping positions and whole-step
+    /// velocities ([`set_integrator`](Self::set_integrator) with [`IntegratorKind::Xpbd`]
+    /// gives the default settings).
+    pub fn set_xpbd(&mut self, settings: crate::xpbd::XpbdSettings) -> Result<()> {
+        settings.validate(self.model.springs.len())?;
+        let v = self.velocities();
+        self.integrator = Box::new(crate::xpbd::Xpbd::new(settings));
+        self.integrator
+            .constraints_mut()
+            .expect("xpbd solves constraints")
+            .set_energy_tracking(self.track_energy);
+        self.state.v = v;
+        self.restart_from_whole_step();
+        Ok(())
     }
 
     /// Reverses time: flips the whole-step velocities and rebuilds the integrator's state

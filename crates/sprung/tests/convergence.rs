@@ -32,7 +32,7 @@ fn errors<R: Real>(
 /// its error (~dt⁴) stays far above rounding.
 fn dt0(kind: IntegratorKind) -> f64 {
     match kind {
-        IntegratorKind::Euler | IntegratorKind::SymplecticEuler => 0.01,
+        IntegratorKind::Euler | IntegratorKind::SymplecticEuler | IntegratorKind::Xpbd => 0.01,
         IntegratorKind::Leapfrog
         | IntegratorKind::VelocityVerlet
         | IntegratorKind::Verlet
@@ -43,7 +43,7 @@ fn dt0(kind: IntegratorKind) -> f64 {
 
 fn expected_order(kind: IntegratorKind) -> f64 {
     match kind {
-        IntegratorKind::Euler | IntegratorKind::SymplecticEuler => 1.0,
+        IntegratorKind::Euler | IntegratorKind::SymplecticEuler | IntegratorKind::Xpbd => 1.0,
         IntegratorKind::Leapfrog
         | IntegratorKind::VelocityVerlet
         | IntegratorKind::Verlet

@@ -106,7 +106,7 @@ fn energy_removed_by_velocity_damping_is_reported_as_dissipated() {
             | IntegratorKind::Verlet
             | IntegratorKind::Boris => 1e-3,
             IntegratorKind::VelocityVerlet => 1e-5,
-            IntegratorKind::Rk4 => 1e-10,
+            IntegratorKind::Rk4 | IntegratorKind::Xpbd => 1e-10,
         };
         assert!(
             balance.abs() < tol,
@@ -131,8 +131,8 @@ fn velocity_damping_energy_balance_converges_as_dt_goes_to_zero() {
     // The balance error is a discretisation error: halving dt halves it (first order) for
     // the methods above, and quarters it for velocity Verlet.
     for kind in IntegratorKind::ALL {
-        if kind == IntegratorKind::Rk4 {
-            continue; // exact to rounding already
+        if kind == IntegratorKind::Rk4 || kind == IntegratorKind::Xpbd {
+            continue; // exact to rounding already (xpbd books what its step lost)
         }
         let errors: Vec<f64> = [1e-3, 5e-4, 2.5e-4]
             .into_iter()

@@ -46,11 +46,13 @@ pub enum IntegratorKind {
     Rk4,
     /// Boris pusher (drift–kick–drift): order 2; rotates velocities exactly in a magnetic field.
     Boris,
+    /// XPBD with substeps: springs as compliant constraints, stable for any stiffness.
+    Xpbd,
 }
 
 impl IntegratorKind {
     /// Every integrator, in the order of physics.md §2.
-    pub const ALL: [IntegratorKind; 7] = [
+    pub const ALL: [IntegratorKind; 8] = [
         IntegratorKind::Euler,
         IntegratorKind::SymplecticEuler,
         IntegratorKind::Leapfrog,
@@ -58,6 +60,7 @@ impl IntegratorKind {
         IntegratorKind::Verlet,
         IntegratorKind::Rk4,
         IntegratorKind::Boris,
+        IntegratorKind::Xpbd,
     ];
 
     /// The name used in scene files and on the command line.
@@ -71,6 +74,7 @@ impl IntegratorKind {
             IntegratorKind::Verlet => "verlet",
             IntegratorKind::Rk4 => "rk4",
             IntegratorKind::Boris => "boris",
+            IntegratorKind::Xpbd => "xpbd",
         }
     }
 
@@ -96,7 +100,7 @@ impl IntegratorKind {
     #[must_use]
     pub fn order(self) -> u32 {
         match self {
-            IntegratorKind::Euler | IntegratorKind::SymplecticEuler => 1,
+            IntegratorKind::Euler | IntegratorKind::SymplecticEuler | IntegratorKind::Xpbd => 1,
             IntegratorKind::Leapfrog
             | IntegratorKind::VelocityVerlet
             | IntegratorKind::Verlet
@@ -108,7 +112,10 @@ impl IntegratorKind {
     /// Whether the method is symplectic (bounded energy error for ω·dt < 2).
     #[must_use]
     pub fn is_symplectic(self) -> bool {
-        !matches!(self, IntegratorKind::Euler | IntegratorKind::Rk4)
+        !matches!(
+            self,
+            IntegratorKind::Euler | IntegratorKind::Rk4 | IntegratorKind::Xpbd
+        )
     }
 
     /// Force evaluations per step.
@@ -128,6 +135,7 @@ impl IntegratorKind {
             IntegratorKind::Verlet => Box::new(Verlet::default()),
             IntegratorKind::Rk4 => Box::new(Rk4::default()),
             IntegratorKind::Boris => Box::new(Boris::default()),
+            IntegratorKind::Xpbd => Box::new(crate::xpbd::Xpbd::default()),
         }
     }
 }
@@ -178,6 +186,35 @@ impl<R: Real> System<'_, R> {
         a: &mut [Vec3<R>],
     ) {
         self.accelerations(t, x, v, a, false);
+    }
+
+    /// As [`acceleration`](Self::acceleration) but without the springs, which the XPBD
+    /// solver turns into constraints: a_i = w_i·Σ f_i + the uniform accelerations over every
+    /// other force and the control forces (zero for pinned particles).
+    pub fn acceleration_without_springs(
+        &mut self,
+        t: f64,
+        x: &[Vec3<R>],
+        v: &[Vec3<R>],
+        a: &mut [Vec3<R>],
+    ) {
+        *self.evaluations += 1;
+        a.fill(Vec3::<R>::ZERO);
+        let ctx = ForceContext {
+            model: self.model,
+            t,
+            x,
+            v,
+        };
+        let g = self.other_forces(&ctx, a, true);
+        let w = &self.model.inv_mass;
+        parallel::for_each(a, |i, ai| {
+            *ai = if w[i] == R::zero() {
+                Vec3::<R>::ZERO
+            } else {
+                *ai * w[i] + g
+            }
+        });
     }
 
     /// Writes the magnetic field B (tesla) of the magnetic forces at `x` into `b`; returns
@@ -350,6 +387,27 @@ pub trait Integrator<R: Real>: Send + Sync {
         old: R,
         new: R,
     ) -> Result<()>;
+
+    /// The springs as constraints, for an integrator that solves them so (XPBD): their
+    /// potential and the energy the solver removed. `None` (the default): springs are a force.
+    fn constraints(&self) -> Option<&dyn SpringConstraints<R>> {
+        None
+    }
+
+    /// As [`constraints`](Self::constraints), mutable.
+    fn constraints_mut(&mut self) -> Option<&mut dyn SpringConstraints<R>> {
+        None
+    }
+}
+
+/// What the world asks of an integrator that solves the springs as constraints.
+pub trait SpringConstraints<R: Real> {
+    /// The potential of the constraints at `x` (replaces the springs' own), joules.
+    fn potential(&self, x: &[Vec3<R>]) -> f64;
+    /// The energy removed since last asked, joules.
+    fn take_dissipated(&mut self) -> f64;
+    /// Turns the bookkeeping of removed energy on or off.
+    fn set_energy_tracking(&mut self, on: bool);
 }
 
 /// Whether a force is the model's springs (summed last, and fused with the update).

@@ -3,7 +3,7 @@
 
 use super::World;
 use crate::energy::EnergyReport;
-use crate::forces::{Force, ForceContext};
+use crate::forces::{Force, ForceContext, SpringForces};
 use crate::parallel;
 use crate::real::{Real, Vec3, Vector3};
 
@@ -42,7 +42,7 @@ impl<R: Real> World<R> {
         };
         let mut potential: Vec<(String, f64)> = Vec::new();
         for f in &self.forces {
-            if let Some(u) = f.potential_energy(&ctx) {
+            if let Some(u) = self.potential_of(&**f, &ctx) {
                 match potential.iter_mut().find(|(n, _)| n == f.name()) {
                     Some((_, e)) => *e += u,
                     None => potential.push((f.name().to_string(), u)),
@@ -91,8 +91,17 @@ impl<R: Real> World<R> {
         };
         self.forces
             .iter()
-            .filter_map(|f| f.potential_energy(&ctx))
+            .filter_map(|f| self.potential_of(&**f, &ctx))
             .sum()
+    }
+
+    /// The potential of force `f`: that of the constraints the integrator made of the
+    /// springs when it solves them as constraints (XPBD), else the force's own.
+    fn potential_of(&self, f: &dyn Force<R>, ctx: &ForceContext<R>) -> Option<f64> {
+        match self.integrator.constraints() {
+            Some(c) if is_springs(f) => Some(c.potential(ctx.x)),
+            _ => f.potential_energy(ctx),
+        }
     }
 
     /// (dissipation, input) power at the current state, watts.
@@ -109,7 +118,13 @@ impl<R: Real> World<R> {
         };
         let mut d = 0.0;
         let mut p = 0.0;
-        for f in &self.forces {
+        // Springs solved as constraints book their damping with the solver's losses.
+        let constrained = self.integrator.constraints().is_some();
+        for f in self
+            .forces
+            .iter()
+            .filter(|f| !(constrained && is_springs(&***f)))
+        {
             d += f.dissipation(&ctx);
             p += f.input_power(&ctx);
         }
@@ -119,4 +134,9 @@ impl<R: Real> World<R> {
         self.energy.rates = Some((d, p));
         (d, p)
     }
+}
+
+/// Whether a force is the model's springs.
+fn is_springs<R: Real>(f: &dyn Force<R>) -> bool {
+    f.as_any().is::<SpringForces<R>>()
 }
