@@ -5,7 +5,7 @@ use sprung::{ClothDesc, RopeDesc, SpringParams};
 use crate::parse::{DEFAULT_RADIUS, MAX_PARTICLES};
 use crate::reader::{Item, Res, Table};
 
-const ROPE_KEYS: [&str; 14] = [
+const ROPE_KEYS: [&str; 15] = [
     "name",
     "start",
     "end",
@@ -20,6 +20,7 @@ const ROPE_KEYS: [&str; 14] = [
     "creep_rate",
     "max_plastic_strain",
     "break_strain",
+    "compliance",
 ];
 const CLOTH_KEYS: [&str; 14] = [
     "name",

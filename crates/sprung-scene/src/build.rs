@@ -125,6 +125,15 @@ pub(crate) fn build<R: Real>(scene: &Scene) -> Result<World<R>, SceneError> {
     world
         .set_damping(sim.damping)
         .map_err(|e| at(scene, Some(&locs.damping), &e))?;
+    if sim.integrator == sprung::IntegratorKind::Xpbd {
+        let s = {
+            let springs: Vec<Option<f64>> = scene.springs.iter().map(|s| s.compliance).collect();
+            crate::xpbd::for_model(&sim.xpbd, &scene.compliance, &springs, world.model())
+        };
+        world
+            .set_xpbd(s)
+            .map_err(|e| at(scene, Some(&locs.simulation), &e))?;
+    }
     for (f, loc) in scene.forces.iter().zip(&locs.forces) {
         match f {
             ForceSpec::Gravity { g } => world.add_force(Box::new(Gravity::new(*g))),

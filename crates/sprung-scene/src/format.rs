@@ -40,6 +40,8 @@ impl Precision {
 pub struct Simulation {
     /// Time-stepping method.
     pub integrator: IntegratorKind,
+    /// Substeps, iterations and tethers of the XPBD solver (used when `integrator` is xpbd).
+    pub xpbd: sprung::XpbdSettings,
     /// Fixed step, seconds (> 0).
     pub dt: f64,
     /// Number of steps to run (from `steps`, or `duration / dt` rounded up).
@@ -71,6 +73,8 @@ pub struct SpringSpec {
     pub params: SpringParams,
     /// Rest length, metres; `None`: the initial distance.
     pub rest_length: Option<f64>,
+    /// Compliance α under XPBD, m/N; `None`: 1/k.
+    pub compliance: Option<f64>,
 }
 
 /// The particles a control force or an event acts on.
@@ -181,6 +185,8 @@ pub struct Scene {
     /// What the file is called in messages.
     /// `[[soft_bodies]]`, `[[hair]]` and the spring limits of every body (soft.rs).
     pub soft: crate::soft::SoftBodies,
+    /// The `compliance` of body families (xpbd.rs), in file order.
+    pub compliance: Vec<crate::xpbd::ComplianceSpec>,
     /// `[[colliders]]`, `[collisions]`, `[[attachments]]` (contact.rs).
     pub contact: crate::contact::Contact,
     pub(crate) origin: String,

@@ -15,7 +15,8 @@
 //! name = "hanging_rope"                  # optional, default: the file stem
 //!
 //! [simulation]
-//! integrator = "symplectic_euler"        # euler | symplectic_euler | leapfrog | velocity_verlet | verlet | rk4 | boris
+//! integrator = "symplectic_euler"        # euler | symplectic_euler | leapfrog | velocity_verlet | verlet | rk4 | boris | xpbd
+//!                                        # (also spelt solver = "..."; give one of the two)
 //! dt = 0.001                             # seconds, > 0
 //! duration = 5.0                         # seconds (steps = duration / dt, rounded up); OR steps = 5000
 //! record_every = 10                      # steps between recorded frames, >= 1, default 1
@@ -23,6 +24,10 @@
 //! damping = { drag = 0.5, model = "exact" }  # optional velocity damping, physics.md §3:
 //!                                        # "exact" (default) v ← v·(1 − drag)^dt, drag in [0, 1)
 //!                                        # "linear" v ← v·(1 − dt·drag), drag >= 0
+//! substeps = 20                          # xpbd only: substeps per step, 1..=10000, default 1
+//! iterations = 1                         # xpbd only: projections per substep, 1..=10000, default 1
+//! tethers = false                        # xpbd only: each free particle at most its rest distance
+//!                                        # along the springs from its nearest pin (default false)
 //!
 //! [[particles]]                          # any number; global indices 0, 1, ... in file order
 //! x = [0.0, 1.0, 0.0]                    # metres
@@ -40,6 +45,8 @@
 //! stiffness = 100.0                      # N/m, >= 0
 //! damping = 0.1                          # N·s/m, optional, >= 0, default 0
 //! rest_length = 1.0                      # m, optional, default: the initial distance
+//! compliance = 0.0                       # m/N, optional, >= 0: what xpbd uses instead of 1/k
+//!                                        # (0: inextensible); the other integrators ignore it
 //!
 //! [[ropes]]                              # segments + 1 particles from start to end
 //! name = "rope"                          # optional, default "rope0", "rope1", ... (unique)
@@ -50,6 +57,7 @@
 //! radius = 0.01                          # optional
 //! stiffness = 500.0                      # neighbour springs
 //! damping = 0.5                          # optional
+//! compliance = 0.0                       # optional, m/N: xpbd's α for the neighbour springs
 //! bending = { stiffness = 5.0, damping = 0.0 }   # optional springs i–i+2
 //! pin = ["start"]                        # optional: any of "start", "end"
 //!
@@ -136,9 +144,10 @@
 //!
 //! ```toml
 //! # Every spring family table (cloth structural/shear/bending, rope bending, soft bodies,
-//! # hair) may add plasticity and breaking (the rule: sprung::plasticity); a rope may give
-//! # them at its top level for its neighbour springs:
-//! structural = { stiffness = 800.0, damping = 1.0,
+//! # hair) may add plasticity and breaking (the rule: sprung::plasticity), and a compliance
+//! # (m/N, >= 0) that the xpbd solver uses instead of 1/k; a rope may give them at its top
+//! # level for its neighbour springs:
+//! structural = { stiffness = 800.0, damping = 1.0, compliance = 0.001,
 //!                yield_strain = 0.05,            # >= 0: beyond |strain| 5 % the rest length creeps
 //!                creep_rate = 10.0,              # 1/s, >= 0 (default: at once); needs yield_strain
 //!                max_plastic_strain = 0.3,       # >= 0 (default: no cap)
@@ -231,6 +240,7 @@ mod soft_parse;
 mod spans;
 mod summary;
 mod tet;
+mod xpbd;
 
 use std::path::Path;
 
@@ -247,6 +257,7 @@ pub use soft::{
     SoftBodySpec,
 };
 pub use spans::{SceneError, line_col};
+pub use xpbd::{ComplianceSpec, MAX_SUBSTEPS};
 
 /// The demo scene, embedded so that `sprung demo` needs no file.
 pub const EMBEDDED_DEMO: &str = include_str!("../../../scenes/demo.toml");

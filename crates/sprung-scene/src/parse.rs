@@ -34,7 +34,7 @@ const TOP_KEYS: [&str; 13] = [
     "collisions",
     "attachments",
 ];
-const SIM_KEYS: [&str; 7] = [
+const SIM_KEYS: [&str; 11] = [
     "integrator",
     "dt",
     "duration",
@@ -42,9 +42,20 @@ const SIM_KEYS: [&str; 7] = [
     "record_every",
     "precision",
     "damping",
+    "solver",
+    "substeps",
+    "iterations",
+    "tethers",
 ];
 const PARTICLE_KEYS: [&str; 6] = ["x", "v", "mass", "radius", "pinned", "charge"];
-const SPRING_KEYS: [&str; 5] = ["a", "b", "stiffness", "damping", "rest_length"];
+const SPRING_KEYS: [&str; 6] = [
+    "a",
+    "b",
+    "stiffness",
+    "damping",
+    "rest_length",
+    "compliance",
+];
 /// Parses and checks a scene.
 pub(crate) fn parse(text: &str, origin: &str, source: Option<PathBuf>) -> Res<Scene> {
     let src = Source { text, origin };
@@ -132,6 +143,13 @@ pub(crate) fn parse(text: &str, origin: &str, source: Option<PathBuf>) -> Res<Sc
         .chain(cloths.iter().map(|c: &sprung::ClothDesc| c.name.clone()))
         .collect();
     crate::soft::rope_and_cloth_limits(&root, &names, &mut soft.limits)?;
+    let all_names: Vec<String> = names
+        .iter()
+        .cloned()
+        .chain(soft.soft_bodies.iter().map(|b| b.name().to_string()))
+        .chain(soft.hair.iter().map(|h| h.desc.name.clone()))
+        .collect();
+    let compliance = crate::xpbd::compliances(&root, &all_names)?;
     let mut springs = Vec::new();
     for t in root.tables("springs")? {
         springs.push(spring(&t, count)?);
@@ -156,6 +174,7 @@ pub(crate) fn parse(text: &str, origin: &str, source: Option<PathBuf>) -> Res<Sc
     let contact = crate::contact::parse(&root, colliders, count, &bodies)?;
     Ok(Scene {
         soft,
+        compliance,
         contact,
         name,
         source,
@@ -190,10 +209,17 @@ fn simulation(t: &Table, locs: &mut Locs) -> Res<Simulation> {
     t.check_keys(&SIM_KEYS)?;
     locs.simulation = t.loc();
     let names = IntegratorKind::names();
-    let integrator = t.get("integrator", |i| {
-        let name = i.one_of("integrator", &names)?;
-        IntegratorKind::from_name(name).map_err(|e| i.err(e.to_string()))
-    })?;
+    // `solver` is another name for `integrator` (XPBD is a solver more than an integrator).
+    let item = match (t.opt("integrator"), t.opt("solver")) {
+        (Some(_), Some(s)) => return Err(s.err("give either integrator or solver, not both")),
+        (Some(i), None) | (None, Some(i)) => i,
+        (None, None) => t.req("integrator")?,
+    };
+    let integrator = {
+        let name = item.one_of("integrator", &names)?;
+        IntegratorKind::from_name(name).map_err(|e| item.err(e.to_string()))?
+    };
+    let xpbd = crate::xpbd::settings(t, integrator)?;
     let dt_item = t.req("dt")?;
     let dt = dt_item.positive()?;
     locs.dt = dt_item.loc();
@@ -248,6 +274,7 @@ fn simulation(t: &Table, locs: &mut Locs) -> Res<Simulation> {
     };
     Ok(Simulation {
         integrator,
+        xpbd,
         dt,
         steps,
         record_every,
@@ -316,5 +343,6 @@ fn spring(t: &Table, count: usize) -> Res<SpringSpec> {
             t.or("damping", 0.0, Item::non_negative)?,
         ),
         rest_length: t.maybe("rest_length", Item::non_negative)?,
+        compliance: crate::xpbd::compliance_of(t)?,
     })
 }

@@ -10,13 +10,14 @@ use crate::reader::{Item, Res, Table};
 use crate::spans::Loc;
 
 /// Keys of a spring family table.
-pub const FAMILY_KEYS: [&str; 6] = [
+pub const FAMILY_KEYS: [&str; 7] = [
     "stiffness",
     "damping",
     "yield_strain",
     "creep_rate",
     "max_plastic_strain",
     "break_strain",
+    "compliance",
 ];
 /// The limit keys, also allowed at the top of a rope (for its neighbour springs).
 pub(crate) const LIMIT_KEYS: [&str; 4] = [

@@ -43,9 +43,9 @@ fn unknown_key_names_the_key_and_the_allowed_keys() {
         ],
     );
     has(
-        &err(&with("steps = 100", "steps = 100\nsubsteps = 2")),
+        &err(&with("steps = 100", "steps = 100\nsubstep = 2")),
         &[
-            "simulation.substeps: unknown key 'substeps' in simulation; allowed keys: integrator, dt, duration, steps, record_every, precision, damping",
+            "simulation.substep: unknown key 'substep' in simulation; allowed keys: integrator, dt, duration, steps, record_every, precision, damping",
         ],
     );
     has(

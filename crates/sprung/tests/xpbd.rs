@@ -112,7 +112,10 @@ fn rope_of_compliance_zero_keeps_its_length_at_60_hz_f64() {
     // Without tethers one projection per substep cannot carry the end mass's weight up 100
     // links: the rope stretches.
     let without = inextensible_rope::<f64>(false);
-    assert!(without > 10.0 * with.max(1e-5), "strain {without} without tethers, {with} with");
+    assert!(
+        without > 10.0 * with.max(1e-5),
+        "strain {without} without tethers, {with} with"
+    );
 }
 
 #[test]
