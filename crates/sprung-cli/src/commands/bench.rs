@@ -18,12 +18,27 @@ use sprung::{ClothDesc, IntegratorKind, ModelBuilder, Real, SpringParams, Vector
 
 use std::process::ExitCode;
 
+mod stiff;
+
 /// What `sprung bench` was asked for.
 #[derive(clap::Args, Clone, Debug)]
 pub struct BenchArgs {
-    /// Benchmark scene: `cloth` (the only one built in).
+    /// Benchmark scene: `cloth` (soft springs, an explicit integrator) or `stiff-cloth`
+    /// (inextensible, the XPBD solver; bench/stiff.rs).
     #[arg(default_value = "cloth")]
     pub scene: String,
+    /// stiff-cloth: XPBD substeps per frame.
+    #[arg(long)]
+    pub substeps: Option<u32>,
+    /// stiff-cloth: projections of every constraint per substep.
+    #[arg(long)]
+    pub iterations: Option<u32>,
+    /// stiff-cloth: long-range attachments to the pins, `on` or `off`.
+    #[arg(long)]
+    pub tethers: Option<String>,
+    /// stiff-cloth: frames of 1/60 s (the first is timed with the rest).
+    #[arg(long)]
+    pub frames: Option<u64>,
     /// Comma-separated grid sizes n (n × n particles).
     #[arg(long, default_value = "256", value_delimiter = ',')]
     pub n: Vec<usize>,
@@ -109,10 +124,24 @@ pub struct BenchRow {
 
 /// Runs `sprung bench`.
 pub fn run(args: &BenchArgs, quiet: bool) -> Result<ExitCode, String> {
+    if args.scene == "stiff-cloth" {
+        return stiff::run(args, quiet);
+    }
     if args.scene != "cloth" {
         return Err(format!(
-            "unknown benchmark scene {:?}; the built-in one is \"cloth\"",
+            "unknown benchmark scene {:?}; the built-in ones are \"cloth\" and \"stiff-cloth\"",
             args.scene
+        ));
+    }
+    let given = [
+        ("--substeps", args.substeps.is_some()),
+        ("--iterations", args.iterations.is_some()),
+        ("--tethers", args.tethers.is_some()),
+        ("--frames", args.frames.is_some()),
+    ];
+    if let Some((flag, _)) = given.iter().find(|g| g.1) {
+        return Err(format!(
+            "{flag} is an option of `sprung bench stiff-cloth`, not of `sprung bench cloth`"
         ));
     }
     if args.n.iter().any(|&n| n < 3) {
