@@ -44,6 +44,7 @@ pub mod simd;
 pub mod spring_plan;
 pub mod state;
 pub mod world;
+pub mod xpbd;
 
 pub use attach::{AttachTarget, Attachment};
 pub use builder::{
@@ -64,3 +65,4 @@ pub use real::{Real, Vec3, Vector3, vec3};
 pub use shape_match::RigidCluster;
 pub use state::{State, VelocityLayout};
 pub use world::World;
+pub use xpbd::{Xpbd, XpbdSettings};

@@ -49,11 +49,13 @@ pub enum IntegratorKind {
     /// Implicit (backward) Euler, one Newton step per dt with a conjugate-gradient solve:
     /// order 1, dissipative, stable for stiff springs at any ω·dt.
     ImplicitEuler,
+    /// XPBD with substeps: springs as compliant constraints, stable for any stiffness.
+    Xpbd,
 }
 
 impl IntegratorKind {
     /// Every integrator, in the order of physics.md §2.
-    pub const ALL: [IntegratorKind; 8] = [
+    pub const ALL: [IntegratorKind; 9] = [
         IntegratorKind::Euler,
         IntegratorKind::SymplecticEuler,
         IntegratorKind::Leapfrog,
@@ -62,6 +64,7 @@ impl IntegratorKind {
         IntegratorKind::Rk4,
         IntegratorKind::Boris,
         IntegratorKind::ImplicitEuler,
+        IntegratorKind::Xpbd,
     ];
 
     /// The name used in scene files and on the command line.
@@ -76,6 +79,7 @@ impl IntegratorKind {
             IntegratorKind::Rk4 => "rk4",
             IntegratorKind::Boris => "boris",
             IntegratorKind::ImplicitEuler => "implicit_euler",
+            IntegratorKind::Xpbd => "xpbd",
         }
     }
 
@@ -103,7 +107,8 @@ impl IntegratorKind {
         match self {
             IntegratorKind::Euler
             | IntegratorKind::SymplecticEuler
-            | IntegratorKind::ImplicitEuler => 1,
+            | IntegratorKind::ImplicitEuler
+            | IntegratorKind::Xpbd => 1,
             IntegratorKind::Leapfrog
             | IntegratorKind::VelocityVerlet
             | IntegratorKind::Verlet
@@ -117,7 +122,10 @@ impl IntegratorKind {
     pub fn is_symplectic(self) -> bool {
         !matches!(
             self,
-            IntegratorKind::Euler | IntegratorKind::Rk4 | IntegratorKind::ImplicitEuler
+            IntegratorKind::Euler
+                | IntegratorKind::Rk4
+                | IntegratorKind::ImplicitEuler
+                | IntegratorKind::Xpbd
         )
     }
 
@@ -139,6 +147,7 @@ impl IntegratorKind {
             IntegratorKind::Rk4 => Box::new(Rk4::default()),
             IntegratorKind::Boris => Box::new(Boris::default()),
             IntegratorKind::ImplicitEuler => Box::new(ImplicitEuler::default()),
+            IntegratorKind::Xpbd => Box::new(crate::xpbd::Xpbd::default()),
         }
     }
 }
@@ -189,6 +198,35 @@ impl<R: Real> System<'_, R> {
         a: &mut [Vec3<R>],
     ) {
         self.accelerations(t, x, v, a, false);
+    }
+
+    /// As [`acceleration`](Self::acceleration) but without the springs, which the XPBD
+    /// solver turns into constraints: a_i = w_i·Σ f_i + the uniform accelerations over every
+    /// other force and the control forces (zero for pinned particles).
+    pub fn acceleration_without_springs(
+        &mut self,
+        t: f64,
+        x: &[Vec3<R>],
+        v: &[Vec3<R>],
+        a: &mut [Vec3<R>],
+    ) {
+        *self.evaluations += 1;
+        a.fill(Vec3::<R>::ZERO);
+        let ctx = ForceContext {
+            model: self.model,
+            t,
+            x,
+            v,
+        };
+        let g = self.other_forces(&ctx, a, true);
+        let w = &self.model.inv_mass;
+        parallel::for_each(a, |i, ai| {
+            *ai = if w[i] == R::zero() {
+                Vec3::<R>::ZERO
+            } else {
+                *ai * w[i] + g
+            }
+        });
     }
 
     /// Writes the magnetic field B (tesla) of the magnetic forces at `x` into `b`; returns
@@ -417,6 +455,27 @@ pub trait Integrator<R: Real>: Send + Sync {
     fn set_solver(&mut self, _settings: SolverSettings) -> bool {
         false
     }
+
+    /// The springs as constraints, for an integrator that solves them so (XPBD): their
+    /// potential and the energy the solver removed. `None` (the default): springs are a force.
+    fn constraints(&self) -> Option<&dyn SpringConstraints<R>> {
+        None
+    }
+
+    /// As [`constraints`](Self::constraints), mutable.
+    fn constraints_mut(&mut self) -> Option<&mut dyn SpringConstraints<R>> {
+        None
+    }
+}
+
+/// What the world asks of an integrator that solves the springs as constraints.
+pub trait SpringConstraints<R: Real> {
+    /// The potential of the constraints at `x` (replaces the springs' own), joules.
+    fn potential(&self, x: &[Vec3<R>]) -> f64;
+    /// The energy removed since last asked, joules.
+    fn take_dissipated(&mut self) -> f64;
+    /// Turns the bookkeeping of removed energy on or off.
+    fn set_energy_tracking(&mut self, on: bool);
 }
 
 /// Whether a force is the model's springs (summed last, and fused with the update).

@@ -30,9 +30,10 @@ fn errors<R: Real>(
 /// its error (~dt⁴) stays far above rounding.
 fn dt0(kind: IntegratorKind) -> f64 {
     match kind {
-        IntegratorKind::Euler | IntegratorKind::SymplecticEuler | IntegratorKind::ImplicitEuler => {
-            0.01
-        }
+        IntegratorKind::Euler
+        | IntegratorKind::SymplecticEuler
+        | IntegratorKind::ImplicitEuler
+        | IntegratorKind::Xpbd => 0.01,
         IntegratorKind::Leapfrog
         | IntegratorKind::VelocityVerlet
         | IntegratorKind::Verlet
@@ -43,9 +44,10 @@ fn dt0(kind: IntegratorKind) -> f64 {
 
 fn expected_order(kind: IntegratorKind) -> f64 {
     match kind {
-        IntegratorKind::Euler | IntegratorKind::SymplecticEuler | IntegratorKind::ImplicitEuler => {
-            1.0
-        }
+        IntegratorKind::Euler
+        | IntegratorKind::SymplecticEuler
+        | IntegratorKind::ImplicitEuler
+        | IntegratorKind::Xpbd => 1.0,
         IntegratorKind::Leapfrog
         | IntegratorKind::VelocityVerlet
         | IntegratorKind::Verlet

@@ -29,3 +29,4 @@ mod shape_match;
 mod springs;
 mod stability;
 mod verlet_dt;
+mod xpbd;
