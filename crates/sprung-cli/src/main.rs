@@ -2,6 +2,7 @@
 
 mod commands;
 mod draw;
+mod interrupt;
 mod output;
 mod sim;
 
@@ -44,6 +45,9 @@ pub struct Overrides {
     /// Precision: f32 or f64.
     #[arg(long)]
     pub precision: Option<String>,
+    /// Run even when the stability check finds ω·dt >= 2 for an explicit integrator.
+    #[arg(long)]
+    pub force: bool,
 }
 
 #[derive(Subcommand)]
@@ -100,11 +104,22 @@ enum Command {
     },
 }
 
+/// The most worker threads allowed: 4 per core (at least 8), since more only cost memory
+/// and start-up time (100,000 threads would take minutes to start).
+fn max_threads() -> usize {
+    let cores = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
+    (4 * cores).max(8)
+}
+
 fn main() -> ExitCode {
+    interrupt::install();
     let cli = Cli::parse();
     if let Some(n) = cli.threads {
-        if n == 0 {
-            eprintln!("error: --threads must be at least 1");
+        let max = max_threads();
+        if n == 0 || n > max {
+            eprintln!(
+                "error: --threads {n}: allowed are 1 to {max} (4 per core on this machine, at least 8)"
+            );
             return ExitCode::from(1);
         }
         if let Err(e) = rayon::ThreadPoolBuilder::new()

@@ -24,6 +24,8 @@ pub struct Recording {
     pub growth: Option<EnergyGrowth>,
     /// Set when the run stopped early (e.g. it blew up).
     pub error: Option<String>,
+    /// The signal (SIGINT, SIGTERM) that stopped the run, if one did.
+    pub interrupted: Option<i32>,
     /// Whether something in the scene puts energy in.
     pub adds_energy: bool,
 }
@@ -137,6 +139,7 @@ pub fn simulate<R: Real>(world: &mut World<R>, plan: &RunPlan) -> Recording {
         wall_seconds: 0.0,
         growth: None,
         error: None,
+        interrupted: None,
         adds_energy: world.adds_energy(),
     };
     let mut monitor = EnergyMonitor::default();
@@ -158,19 +161,94 @@ pub fn simulate<R: Real>(world: &mut World<R>, plan: &RunPlan) -> Recording {
     while done < plan.steps {
         let chunk = (every - done % every).min(plan.steps - done);
         let start = Instant::now();
-        let result = world.step_n(chunk);
+        // One step at a time, so that a SIGINT or SIGTERM stops the run at the next step.
+        let mut result = Ok(());
+        let mut taken = 0;
+        while taken < chunk {
+            if let Some(sig) = crate::interrupt::pending() {
+                rec.interrupted = Some(sig);
+                break;
+            }
+            result = world.step();
+            if result.is_err() {
+                break;
+            }
+            taken += 1;
+        }
         rec.wall_seconds += start.elapsed().as_secs_f64();
         if let Err(e) = result {
             rec.steps = world.steps();
             rec.error = Some(e.to_string());
             break;
         }
-        done += chunk;
+        done += taken;
         rec.steps = done;
         bar.set_position(done);
+        if rec.interrupted.is_some() {
+            // The state reached is the last frame (unless it is already recorded).
+            if taken > 0 {
+                record(world, &mut rec, &mut monitor);
+            }
+            break;
+        }
         record(world, &mut rec, &mut monitor);
     }
     bar.finish_and_clear();
     rec.adds_energy |= world.adds_energy();
     rec
+}
+
+/// Bytes a run records per particle and frame: positions and velocities in f64 (48), plus
+/// the .npz image of both built in memory when writing (6 values of `value_bytes`).
+pub fn bytes_per_particle_frame(value_bytes: u64) -> u64 {
+    48 + 6 * value_bytes
+}
+
+/// Bytes the recording may use: half the memory available now (Linux: `MemAvailable`), or
+/// 8 GiB where that is unknown.
+pub fn memory_limit() -> u64 {
+    let available = std::fs::read_to_string("/proc/meminfo").ok().and_then(|s| {
+        s.lines()
+            .find(|l| l.starts_with("MemAvailable:"))
+            .and_then(|l| l.split_whitespace().nth(1))
+            .and_then(|kb| kb.parse::<u64>().ok())
+            .map(|kb| kb.saturating_mul(1024))
+    });
+    available.map_or(8 << 30, |b| b / 2)
+}
+
+fn gib(b: f64) -> String {
+    format!("{:.3} GiB", b / (1u64 << 30) as f64)
+}
+
+/// Refuses, before anything is allocated, a run whose recording would not fit in `limit`
+/// bytes; suggests the `--record-every` that would.
+pub fn check_memory(
+    particles: usize,
+    steps: u64,
+    record_every: u64,
+    value_bytes: u64,
+    limit: u64,
+) -> Result<(), String> {
+    let per_frame = particles as f64 * bytes_per_particle_frame(value_bytes) as f64 + 256.0;
+    let frames = (steps / record_every.max(1)) as f64 + 2.0;
+    let need = frames * per_frame;
+    if need <= limit as f64 {
+        return Ok(());
+    }
+    let fit = ((limit as f64 / per_frame) - 2.0).floor();
+    let hint = if fit >= 1.0 {
+        let every = (steps as f64 / fit).ceil().max(1.0);
+        format!(
+            "record fewer frames (--record-every {every:.0} or more keeps at most {fit:.0}) or run fewer steps"
+        )
+    } else {
+        "not even one frame fits: run a smaller scene".to_string()
+    };
+    Err(format!(
+        "the recording would need about {} ({frames:.0} frames x {particles} particles x {} bytes), more than the {} allowed (half the memory available); {hint}",
+        gib(need),
+        bytes_per_particle_frame(value_bytes),
+        gib(limit as f64)
+    ))
 }

@@ -125,3 +125,55 @@ impl EnergyMonitor {
         self.first_growth.as_ref()
     }
 }
+
+/// When a run counts as diverged although every number is still finite (`World` stops it
+/// with `Error::Runaway`).
+///
+/// - Energy: total + dissipated grew by more than `energy_factor` times the starting energy
+///   scale while nothing puts energy in (`World::adds_energy` is false). The scale is the
+///   largest of the starting kinetic energy, |total| and each |potential term|, and at least
+///   `energy_floor_per_kg` times the moving mass (so a scene starting at rest does not trip).
+/// - Distance: a particle farther from the centre of the starting bounding box (particles
+///   and bounded colliders) than `distance_factor` times its size (at least 1 m).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RunawayCheck {
+    /// Growth, in starting energy scales, that counts as runaway (default 1e3).
+    pub energy_factor: f64,
+    /// Smallest energy scale per kilogram of moving mass, J/kg (default 1).
+    pub energy_floor_per_kg: f64,
+    /// Distance, in sizes of the starting bounding box, that counts as runaway (default 1e6).
+    pub distance_factor: f64,
+    /// Steps between checks, after one at the first step (default 64; each costs an energy
+    /// evaluation).
+    pub interval: u64,
+}
+
+impl Default for RunawayCheck {
+    fn default() -> Self {
+        Self {
+            energy_factor: 1e3,
+            energy_floor_per_kg: 1.0,
+            distance_factor: 1e6,
+            interval: 64,
+        }
+    }
+}
+
+impl RunawayCheck {
+    /// Checks the ranges.
+    pub fn validate(&self) -> crate::Result<()> {
+        crate::error::positive("runaway check energy_factor", self.energy_factor)?;
+        crate::error::non_negative(
+            "runaway check energy_floor_per_kg",
+            self.energy_floor_per_kg,
+        )?;
+        crate::error::positive("runaway check distance_factor", self.distance_factor)?;
+        if self.interval == 0 {
+            return Err(crate::Error::InvalidParameter {
+                what: "runaway check interval".into(),
+                message: "must be at least 1 step".into(),
+            });
+        }
+        Ok(())
+    }
+}

@@ -53,6 +53,20 @@ pub enum Error {
         /// `position` or `velocity`.
         quantity: &'static str,
     },
+    /// The simulation diverged although every value is still finite: the energy grew far
+    /// beyond its start with nothing putting energy in, or a particle went far beyond the
+    /// scene's bounds.
+    #[error("simulation ran away at step {step} (t = {t} s): particle {particle}: {cause}")]
+    Runaway {
+        /// The step at which it was detected.
+        step: u64,
+        /// Simulated time then.
+        t: f64,
+        /// The particle named (the fastest for energy growth, the farthest for distance).
+        particle: usize,
+        /// What grew and the likely cause.
+        cause: String,
+    },
 }
 
 impl Error {

@@ -40,6 +40,7 @@ pub mod plasticity;
 pub mod real;
 pub mod simd;
 pub mod spring_plan;
+pub mod stability;
 pub mod state;
 pub mod world;
 
@@ -51,7 +52,7 @@ pub use builder::{
 pub use collide::{Collider, Material, ParticleCollisions, Shape};
 pub use control::{Control, Discontinuity, ScheduledEvent};
 pub use damping::VelocityDamping;
-pub use energy::{EnergyGrowth, EnergyMonitor, EnergyReport};
+pub use energy::{EnergyGrowth, EnergyMonitor, EnergyReport, RunawayCheck};
 pub use error::{Error, Result};
 pub use explosion::{Explosion, ExplosionState};
 pub use fixed_step::{FixedStepLoop, FrameSteps};
@@ -59,5 +60,6 @@ pub use integrators::IntegratorKind;
 pub use model::{Body, BodyKind, Model, SpringFamily, SpringParams, Springs};
 pub use plasticity::{BrokenSpring, SpringLimits};
 pub use real::{Real, Vec3, Vector3, vec3};
+pub use stability::{StabilityReport, StabilityVerdict, stiffest_spring};
 pub use state::{State, VelocityLayout};
 pub use world::World;

@@ -6,7 +6,8 @@
 //! 3. apply the impulses and teleports queued or scheduled for this step;
 //! 4. check that every position and velocity is finite;
 //! 5. attachments, contacts, plasticity and breaking (world/post.rs);
-//! 6. account the energy removed by damping and put in by control.
+//! 6. account the energy removed by damping and put in by control;
+//! 7. every few steps, check for runaway growth that is still finite (world/runaway.rs).
 
 use crate::control::Control;
 use crate::damping::VelocityDamping;
@@ -22,6 +23,7 @@ use crate::state::State;
 mod energy;
 mod events;
 mod post;
+mod runaway;
 
 use energy::EnergyAccount;
 
@@ -50,6 +52,8 @@ pub struct World<R: Real> {
     post: post::PostStep<R>,
     /// Whether integrators may fuse the spring sum with their update.
     fused: bool,
+    /// The runaway check (world/runaway.rs).
+    runaway: runaway::Runaway,
 }
 
 macro_rules! system {
@@ -106,6 +110,7 @@ impl<R: Real> World<R> {
             steps_at_origin: 0,
             post: post::PostStep::default(),
             fused: true,
+            runaway: runaway::Runaway::default(),
         };
         w.time_origin = w.state.t;
         w.restart_from_whole_step();
@@ -162,6 +167,7 @@ impl<R: Real> World<R> {
             None
         };
 
+        self.runaway_begin();
         self.post_begin_step();
         // 1. Integrate (with velocity damping c folded in).
         let finite = self
@@ -180,7 +186,7 @@ impl<R: Real> World<R> {
             _ => self.check_finite()?,
         }
         // 5. Attachments, contacts, plasticity and breaking.
-        self.post_stages();
+        self.post_stages()?;
         // 6. Energy removed and put in over this step (trapezoid rule on the powers).
         if let Some((d0, p0)) = rates_before {
             let (d1, p1) = self.current_rates();
@@ -193,7 +199,8 @@ impl<R: Real> World<R> {
                 self.energy.dissipated += ke * (1.0 / (c * c) - 1.0);
             }
         }
-        Ok(())
+        // 7. Runaway growth that is still finite (every `interval` steps).
+        self.runaway_after_step()
     }
 
     /// Advances `n` fixed steps (stops at the first error).

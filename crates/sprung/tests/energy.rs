@@ -57,6 +57,8 @@ fn check_bounded(kind: IntegratorKind, bound: f64) {
 fn forward_euler_gains_energy_by_one_plus_omega2_dt2_per_step() {
     // physics.md §2: amplification sqrt(1 + ω²dt²) per step, so E_n = E₀·(1 + ω²dt²)^n.
     let mut w = unit_oscillator::<f64>(IntegratorKind::Euler, DT);
+    // Followed to its overflow: the runaway check, which stops it at ×1e3, is off.
+    w.set_runaway_check(None).unwrap();
     let e0 = w.energy().total;
     w.step_n(1_000).unwrap();
     let expected = e0 * (1.0 + DT * DT).powi(1_000);

@@ -271,6 +271,8 @@ fn builder_body_errors_are_clear() {
 
 /// Runs until the first error and returns it (panics if none within `max` steps).
 fn run_to_error(w: &mut World<f64>, max: u64) -> Error {
+    // Followed to its overflow: the runaway check, which stops it earlier, is off.
+    w.set_runaway_check(None).unwrap();
     for _ in 0..max {
         if let Err(e) = w.step() {
             return e;

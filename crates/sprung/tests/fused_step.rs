@@ -98,6 +98,8 @@ fn fused_and_generic_report_the_same_blow_up() {
         let mut w = cloth::<f64>(SIDE, 3, vec![(0, 0)], IntegratorKind::SymplecticEuler, 0.05);
         assert!(w.model().particle_count() < PLAN_CHUNK);
         w.set_fused_step(fused);
+        // Followed to its overflow: the runaway check, which stops it earlier, is off.
+        w.set_runaway_check(None).unwrap();
         match w.step_n(10_000) {
             Err(Error::Unstable {
                 step,

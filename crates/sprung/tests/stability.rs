@@ -65,6 +65,8 @@ fn symplectic_euler_blows_up_at_omega_dt_2_1() {
     let h: f64 = 2.1;
     let lambda = -((h * h - 2.0) + ((h * h - 2.0).powi(2) - 4.0).sqrt()) / 2.0; // ≈ −1.877
     let mut w = unit_oscillator::<f64>(IntegratorKind::SymplecticEuler, h);
+    // Followed to its overflow: the runaway check, which stops it earlier, is off.
+    w.set_runaway_check(None).unwrap();
     w.step_n(100).expect("still finite after 100 steps");
     let x = bob_x(&w);
     assert!(x.abs() > 1e20, "amplitude after 100 steps only {x}");
@@ -109,6 +111,7 @@ fn all_symplectic_methods_bounded_below_and_growing_above_omega_dt_2() {
         let h: f64 = 2.1;
         let lambda = -((h * h - 2.0) + ((h * h - 2.0).powi(2) - 4.0).sqrt()) / 2.0;
         let mut w = unit_oscillator::<f64>(kind, h);
+        w.set_runaway_check(None).unwrap();
         w.step_n(100).unwrap();
         let x = bob_x(&w);
         w.step().unwrap();

@@ -59,6 +59,10 @@ pub fn run(
             IntegratorKind::names().join(", ")
         ));
     }
+    let dir = match out {
+        Some(d) => d,
+        None => default_out(&scene)?,
+    };
     let has_analytic = scene.analytic().is_some();
     let mut panels = Vec::new();
     println!(
@@ -82,11 +86,13 @@ pub fn run(
         let stats = outcome.rec.energy_stats();
         let pos =
             position_error(&scene, &outcome).map_or("n/a".to_string(), |e| format!("{e:.3e}"));
+        let interrupted = outcome.rec.interrupted;
         let status = match &outcome.rec.error {
             Some(_) => {
                 unstable = true;
                 "blew up".to_string()
             }
+            None if interrupted.is_some() => "interrupted".to_string(),
             None if outcome.rec.growth.is_some() => "energy grew".to_string(),
             None => "ok".to_string(),
         };
@@ -105,8 +111,14 @@ pub fn run(
             t,
             series,
         });
+        if let Some(sig) = interrupted {
+            eprintln!(
+                "interrupted by {}: no compare.png",
+                crate::interrupt::name(sig)
+            );
+            return Ok(ExitCode::from(crate::interrupt::exit_status(sig)));
+        }
     }
-    let dir = out.unwrap_or_else(|| default_out(&scene));
     let png = dir.join("compare.png");
     sprung_render::plot_panels(
         &png,

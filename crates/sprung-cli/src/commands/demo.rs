@@ -1,7 +1,8 @@
 //! `sprung demo`: the embedded demo scene, its outputs and demo.gif.
 
-use super::{execute, print_files, resolve, write_outputs};
+use super::{execute, exit_code, print_files, resolve, write_outputs};
 use crate::Overrides;
+use crate::output::set::OutputSet;
 use sprung_scene::{EMBEDDED_DEMO, Scene};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -9,22 +10,20 @@ use std::process::ExitCode;
 pub fn run(out: Option<PathBuf>, quiet: bool) -> Result<ExitCode, String> {
     let scene = Scene::from_str(EMBEDDED_DEMO, "demo.toml").map_err(|e| e.to_string())?;
     let plan = resolve(&scene, &Overrides::default())?;
-    let outcome = execute(&scene, &plan, quiet)?;
     let dir = out.unwrap_or_else(|| PathBuf::from("out").join("demo"));
-    let mut files = write_outputs(&dir, &outcome)?;
-    let gif = dir.join("demo.gif");
+    let mut set = OutputSet::begin(&dir)?;
+    let outcome = execute(&scene, &plan, quiet)?;
+    let mut files = write_outputs(&mut set, &outcome)?;
+    let gif = set.file("demo.gif");
     let opts = sprung_render::ViewOptions {
         title: Some("sprung demo: cloth pinned at two corners".into()),
         ..Default::default()
     };
     sprung_render::render_gif(&gif, &outcome.topology.view(), &outcome.frames(), &opts)
         .map_err(|e| e.to_string())?;
-    files.push(gif);
+    files.push(set.final_path("demo.gif"));
+    set.commit()?;
     print!("{}", outcome.summary().table());
     print_files(&files);
-    Ok(if outcome.rec.error.is_some() {
-        ExitCode::from(2)
-    } else {
-        ExitCode::SUCCESS
-    })
+    Ok(exit_code(&outcome.rec))
 }

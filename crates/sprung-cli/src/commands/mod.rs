@@ -8,11 +8,12 @@ pub mod render;
 pub mod run;
 
 use crate::Overrides;
-use crate::output::{self, csv, npz, summary::Summary};
+use crate::output::{self, csv, npz, set::OutputSet, summary::Summary};
 use crate::sim::{Recording, RunPlan, simulate};
-use sprung::{IntegratorKind, Real};
+use sprung::{IntegratorKind, Real, StabilityVerdict};
 use sprung_scene::{Precision, Scene};
 use std::path::{Path, PathBuf};
+use std::process::ExitCode;
 
 /// What drawing needs of a model, in plain arrays.
 pub struct Topology {
@@ -86,6 +87,8 @@ pub struct Resolved {
     pub steps: u64,
     pub record_every: u64,
     pub precision: Precision,
+    /// Run even when the stability check says an explicit step blows up.
+    pub force: bool,
 }
 
 pub fn resolve(scene: &Scene, o: &Overrides) -> Result<Resolved, String> {
@@ -103,13 +106,14 @@ pub fn resolve(scene: &Scene, o: &Overrides) -> Result<Resolved, String> {
     let scene_duration = sim.steps as f64 * sim.dt;
     let steps = match (o.steps, o.duration) {
         (Some(s), _) => s,
-        (None, Some(d)) if d.is_finite() && d > 0.0 => (d / dt - 1e-9).ceil() as u64,
+        // At least one step for any positive duration (a dt longer than it included).
+        (None, Some(d)) if d.is_finite() && d > 0.0 => ((d / dt - 1e-9).ceil() as u64).max(1),
         (None, Some(d)) => {
             return Err(format!(
                 "--duration must be a positive number of seconds, got {d}"
             ));
         }
-        (None, None) if o.dt.is_some() => (scene_duration / dt - 1e-9).ceil() as u64,
+        (None, None) if o.dt.is_some() => ((scene_duration / dt - 1e-9).ceil() as u64).max(1),
         (None, None) => sim.steps,
     };
     let record_every = o.record_every.unwrap_or(if o.dt.is_some() {
@@ -137,7 +141,38 @@ pub fn resolve(scene: &Scene, o: &Overrides) -> Result<Resolved, String> {
         steps,
         record_every,
         precision,
+        force: o.force,
     })
+}
+
+/// The stability check of the run (stability.rs): refuses an explicit step with
+/// ω·dt >= 2 unless `force`, warns above 1.5.
+fn check_stability<R: Real>(world: &sprung::World<R>, r: &Resolved) -> Result<(), String> {
+    let Some(rep) = sprung::stability::check(world.model(), r.integrator, r.dt) else {
+        return Ok(());
+    };
+    match rep.verdict() {
+        StabilityVerdict::Unstable if !r.force => Err(format!(
+            "{rep}: {} blows up at ω·dt >= 2; {} (--force runs it anyway)",
+            r.integrator,
+            rep.advice()
+        )),
+        StabilityVerdict::Unstable => {
+            eprintln!(
+                "warning: {rep}: {} blows up at ω·dt >= 2 (running anyway: --force)",
+                r.integrator
+            );
+            Ok(())
+        }
+        StabilityVerdict::Marginal => {
+            eprintln!(
+                "warning: {rep}: close to the limit ω·dt < 2; {}",
+                rep.advice()
+            );
+            Ok(())
+        }
+        StabilityVerdict::Stable => Ok(()),
+    }
 }
 
 fn execute_in<R: Real>(scene: &Scene, r: &Resolved, quiet: bool) -> Result<Outcome, String> {
@@ -148,6 +183,14 @@ fn execute_in<R: Real>(scene: &Scene, r: &Resolved, quiet: bool) -> Result<Outco
     if world.dt() != r.dt {
         world.set_dt(r.dt).map_err(|e| e.to_string())?;
     }
+    check_stability(&world, r)?;
+    crate::sim::check_memory(
+        world.model().particle_count(),
+        r.steps,
+        r.record_every,
+        std::mem::size_of::<R>() as u64,
+        crate::sim::memory_limit(),
+    )?;
     let springs = world.model().springs.len();
     let plan = RunPlan {
         steps: r.steps,
@@ -176,12 +219,45 @@ pub fn execute(scene: &Scene, r: &Resolved, quiet: bool) -> Result<Outcome, Stri
     }
 }
 
-pub fn default_out(scene: &Scene) -> PathBuf {
-    PathBuf::from("out").join(&scene.name)
+/// Checks that a scene name can be a file or folder name: letters, digits, `_`, `-` and `.`,
+/// not starting with `.` (so `../x` or `/etc` cannot write outside `out/`).
+pub fn check_name(name: &str) -> Result<(), String> {
+    let ok = !name.is_empty()
+        && name.len() <= 128
+        && !name.starts_with('.')
+        && name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.'));
+    if ok {
+        Ok(())
+    } else {
+        Err(format!(
+            "scene key `name` = {name:?} is used as a folder name under out/ and cannot be: allowed are 1 to 128 letters, digits, '_', '-' and '.', not starting with '.' (or give --out)"
+        ))
+    }
 }
 
-/// Writes trajectory.npz, energy.csv, energy.png and summary.json into `dir`.
-pub fn write_outputs(dir: &Path, o: &Outcome) -> Result<Vec<PathBuf>, String> {
+/// out/<scene name>/, once the name is checked.
+pub fn default_out(scene: &Scene) -> Result<PathBuf, String> {
+    check_name(&scene.name)?;
+    Ok(PathBuf::from("out").join(&scene.name))
+}
+
+/// The exit status of a finished run: 0, 2 when it blew up or ran away, 128 + the signal
+/// when one stopped it.
+pub fn exit_code(rec: &Recording) -> ExitCode {
+    if rec.error.is_some() {
+        ExitCode::from(2)
+    } else if let Some(sig) = rec.interrupted {
+        ExitCode::from(crate::interrupt::exit_status(sig))
+    } else {
+        ExitCode::SUCCESS
+    }
+}
+
+/// Writes trajectory.npz, energy.csv, energy.png and summary.json into the set's temporary
+/// folder; returns where they will be once the set is committed.
+pub fn write_outputs(set: &mut OutputSet, o: &Outcome) -> Result<Vec<PathBuf>, String> {
     let rec = &o.rec;
     let f = rec.frames();
     let dtype = if o.precision == Precision::F32 {
@@ -189,7 +265,7 @@ pub fn write_outputs(dir: &Path, o: &Outcome) -> Result<Vec<PathBuf>, String> {
     } else {
         npz::Dtype::F64
     };
-    let npz_path = dir.join("trajectory.npz");
+    let npz_path = set.file("trajectory.npz");
     output::write_atomic(&npz_path, |w| {
         let mut buf = std::io::Cursor::new(Vec::new());
         npz::write_npz(
@@ -217,11 +293,11 @@ pub fn write_outputs(dir: &Path, o: &Outcome) -> Result<Vec<PathBuf>, String> {
         )?;
         w.write_all(&buf.into_inner())
     })?;
-    let csv_path = dir.join("energy.csv");
+    let csv_path = set.file("energy.csv");
     output::write_atomic(&csv_path, |w| {
         csv::write_energy(w, &rec.energy, rec.adds_energy)
     })?;
-    let png_path = dir.join("energy.png");
+    let png_path = set.file("energy.png");
     let (t, series) = energy_series(rec);
     sprung_render::plot_series(
         &png_path,
@@ -230,13 +306,17 @@ pub fn write_outputs(dir: &Path, o: &Outcome) -> Result<Vec<PathBuf>, String> {
         &series,
     )
     .map_err(|e| e.to_string())?;
-    let json_path = dir.join("summary.json");
+    let json_path = set.file("summary.json");
     let summary = o.summary();
     output::write_atomic(&json_path, |w| {
         serde_json::to_writer_pretty(&mut *w, &summary).map_err(std::io::Error::other)?;
         writeln!(w)
     })?;
-    Ok(vec![npz_path, csv_path, png_path, json_path])
+    Ok(
+        ["trajectory.npz", "energy.csv", "energy.png", "summary.json"]
+            .map(|n| set.final_path(n))
+            .to_vec(),
+    )
 }
 
 /// The energy curves of a recording: kinetic, each potential, total, dissipated (injected).

@@ -12,7 +12,10 @@ pub fn run(
     quiet: bool,
 ) -> Result<ExitCode, String> {
     let scene = load(path)?;
-    let out = out.unwrap_or_else(|| default_out(&scene).join(format!("{}.gif", scene.name)));
+    let out = match out {
+        Some(o) => o,
+        None => default_out(&scene)?.join(format!("{}.gif", scene.name)),
+    };
     let ext = out
         .extension()
         .and_then(|e| e.to_str())
@@ -48,7 +51,6 @@ pub fn run(
     );
     if let Some(e) = &outcome.rec.error {
         eprintln!("warning: the run stopped early: {e}");
-        return Ok(ExitCode::from(2));
     }
-    Ok(ExitCode::SUCCESS)
+    Ok(super::exit_code(&outcome.rec))
 }

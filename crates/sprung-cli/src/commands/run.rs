@@ -1,7 +1,8 @@
 //! `sprung run SCENE.toml`: run a scene and write its outputs.
 
-use super::{default_out, execute, load, print_files, resolve, write_outputs};
+use super::{default_out, execute, exit_code, load, print_files, resolve, write_outputs};
 use crate::Overrides;
+use crate::output::set::OutputSet;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -13,14 +14,16 @@ pub fn run(
 ) -> Result<ExitCode, String> {
     let scene = load(path)?;
     let plan = resolve(&scene, o)?;
+    let dir = match out {
+        Some(d) => d,
+        None => default_out(&scene)?,
+    };
+    // Locked and checked writable before the simulation starts.
+    let mut set = OutputSet::begin(&dir)?;
     let outcome = execute(&scene, &plan, quiet)?;
-    let dir = out.unwrap_or_else(|| default_out(&scene));
-    let files = write_outputs(&dir, &outcome)?;
+    let files = write_outputs(&mut set, &outcome)?;
+    set.commit()?;
     print!("{}", outcome.summary().table());
     print_files(&files);
-    Ok(if outcome.rec.error.is_some() {
-        ExitCode::from(2)
-    } else {
-        ExitCode::SUCCESS
-    })
+    Ok(exit_code(&outcome.rec))
 }

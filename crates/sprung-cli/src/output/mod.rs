@@ -3,6 +3,7 @@
 
 pub mod csv;
 pub mod npz;
+pub mod set;
 pub mod summary;
 
 use std::io::Write;

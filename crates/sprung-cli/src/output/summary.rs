@@ -38,8 +38,11 @@ pub struct Summary {
     pub energy_scale: f64,
     /// A warning when the energy grew although nothing adds energy.
     pub energy_warning: Option<String>,
-    /// `ok`, or `unstable` when the run stopped early.
+    /// `ok`; `unstable` when the run blew up or ran away; `interrupted` when a signal
+    /// stopped it (the frames so far are written).
     pub status: String,
+    /// The signal that stopped the run (`SIGINT`, `SIGTERM`), if one did.
+    pub signal: Option<String>,
     /// Why it stopped early.
     pub error: Option<String>,
 }
@@ -78,10 +81,24 @@ impl Summary {
             energy_warning: rec.growth.as_ref().map(|g| g.to_string()),
             status: if rec.error.is_some() {
                 "unstable".into()
+            } else if rec.interrupted.is_some() {
+                "interrupted".into()
             } else {
                 "ok".into()
             },
-            error: rec.error.clone(),
+            signal: rec
+                .interrupted
+                .map(|s| crate::interrupt::name(s).to_string()),
+            error: rec.error.clone().or_else(|| {
+                rec.interrupted.map(|s| {
+                    format!(
+                        "interrupted by {} at step {} (t = {} s); the frames recorded so far are written",
+                        crate::interrupt::name(s),
+                        rec.steps,
+                        rec.t.last().copied().unwrap_or(0.0)
+                    )
+                })
+            }),
         }
     }
 

@@ -184,6 +184,9 @@ pub(crate) fn check_keyframes(what: &str, keys: &[(f64, [f64; 3])]) -> Result<()
 ///   drops by μ_d·Δv_n (dynamic), never reversing.
 ///
 /// The energy removed is ½[(1 − e²)·v_c² + |v_t|² − |v_t'|²] per unit mass.
+///
+/// A non-finite input (a run that blew up) gives a non-finite velocity change, never a
+/// panic: the contact stage reports it as instability.
 #[must_use]
 pub fn contact_impulse(
     v_rel: DVec3,
@@ -192,11 +195,19 @@ pub fn contact_impulse(
     a_n: f64,
     m: &Material,
 ) -> Option<(DVec3, f64)> {
+    if !(v_rel.is_finite() && n.is_finite() && depth.is_finite() && a_n.is_finite()) {
+        return Some((DVec3::NAN, f64::NAN));
+    }
     let vn = v_rel.dot(n);
     if vn >= 0.0 {
         return None;
     }
+    if !vn.is_finite() {
+        return Some((DVec3::NAN, f64::NAN));
+    }
     let u = -vn;
+    // u·u may overflow to +inf (never NaN here): the bounds of the clamp stay ordered, and
+    // an overflowing sum (inf − inf) gives NaN, reported downstream.
     let vc2 = (u * u + 2.0 * a_n.min(0.0) * depth.max(0.0)).clamp(0.0, u * u);
     let e = m.restitution;
     let vc = vc2.sqrt();
@@ -236,6 +247,30 @@ mod tests {
         )
         .unwrap();
         assert!((dv - DVec3::new(-0.1, 1.0, 0.0)).length() < 1e-12);
+    }
+
+    #[test]
+    fn non_finite_contacts_give_nan_not_a_panic() {
+        let m = Material::new(0.4, 0.6);
+        for (v, n, depth, a_n) in [
+            (DVec3::new(0.0, f64::NAN, 0.0), DVec3::Y, 0.01, -9.81),
+            (DVec3::new(0.0, -1.0, 0.0), DVec3::Y, f64::NAN, -9.81),
+            (
+                DVec3::new(0.0, -1.0, 0.0),
+                DVec3::Y,
+                0.01,
+                f64::NEG_INFINITY,
+            ),
+            (DVec3::new(0.0, -1e200, 0.0), DVec3::Y, 1e200, -1e300),
+            (DVec3::new(0.0, f64::NEG_INFINITY, 0.0), DVec3::Y, 0.0, 0.0),
+        ] {
+            let (dv, _) = contact_impulse(v, n, depth, a_n, &m).expect("an approach");
+            assert!(!dv.is_finite(), "{v} {depth} {a_n}: {dv}");
+        }
+        // A huge but finite approach that does not overflow stays exact.
+        let (dv, _) =
+            contact_impulse(DVec3::new(0.0, -1e100, 0.0), DVec3::Y, 0.0, 0.0, &m).unwrap();
+        assert!((dv.y / 1.4e100 - 1.0).abs() < 1e-12, "{dv}");
     }
 
     #[test]

@@ -33,6 +33,9 @@ pub(crate) struct Outcome {
     pub injected: f64,
     /// Whether it was touched.
     pub hit: bool,
+    /// Whether a contact left its position or velocity non-finite (the world reports it as
+    /// instability).
+    pub non_finite: bool,
 }
 
 /// Scratch kept between steps (no allocation once sized).
@@ -141,8 +144,12 @@ impl<R: Real> ContactWork<R> {
                     self.v[i] = r3::<R>(vi - dv * fi);
                     self.v[j] = r3::<R>(vj + dv * fj);
                 }
-                self.out[i].hit = true;
-                self.out[j].hit = true;
+                for k in [i, j] {
+                    self.out[k].hit = true;
+                    if !(self.x[k].is_finite() && self.v[k].is_finite()) {
+                        self.out[k].non_finite = true;
+                    }
+                }
             }
         }
         self.pairs = pairs;
@@ -201,6 +208,8 @@ impl<R: Real> ContactWork<R> {
                 out.hit = true;
                 *x = r3::<R>(p);
                 *v = r3::<R>(vel);
+                // Huge or non-finite inputs (a blow-up) can give NaN here, or overflow f32.
+                out.non_finite |= !(x.is_finite() && v.is_finite());
             }
         });
         let out = &self.out;

@@ -119,6 +119,24 @@ impl Shape {
         }
     }
 
+    /// A ball holding the shape: centre and radius, metres (a plane: its point, radius 0).
+    #[must_use]
+    pub fn bounding_ball(&self) -> ([f64; 3], f64) {
+        match *self {
+            Shape::Plane { point, .. } => (point, 0.0),
+            Shape::Sphere { center, radius } => (center, radius),
+            Shape::Box {
+                center,
+                half_extents,
+                ..
+            } => (center, DVec3::from(half_extents).length()),
+            Shape::Capsule { a, b, radius } => {
+                let (a, b) = (DVec3::from(a), DVec3::from(b));
+                (((a + b) * 0.5).to_array(), 0.5 * (b - a).length() + radius)
+            }
+        }
+    }
+
     /// The same shape moved by `d` metres.
     #[must_use]
     pub fn translated(&self, d: [f64; 3]) -> Shape {

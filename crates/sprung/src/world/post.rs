@@ -175,17 +175,20 @@ impl<R: Real> World<R> {
         }
     }
 
-    /// Attachments, contacts, plasticity and breaking, in that order.
-    pub(super) fn post_stages(&mut self) {
+    /// Attachments, contacts, plasticity and breaking, in that order. A contact that gives a
+    /// non-finite position or velocity (a blow-up reaching the contact stage) is
+    /// `Error::Unstable`.
+    pub(super) fn post_stages(&mut self) -> Result<()> {
         if !self.post.attachments.is_empty() {
             self.apply_attachments();
         }
         if self.post.contacts() {
-            self.resolve_contacts();
+            self.resolve_contacts()?;
         }
         if !self.model.springs.limits.is_empty() {
             self.update_topology();
         }
+        Ok(())
     }
 
     /// Sets positions and whole-step velocities after a stage changed them (or the forces)
@@ -297,7 +300,7 @@ impl<R: Real> World<R> {
         -lost
     }
 
-    fn resolve_contacts(&mut self) {
+    fn resolve_contacts(&mut self) -> Result<()> {
         let (t, dt, n) = (self.state.t, self.dt, self.state.len());
         let mut w = std::mem::take(&mut self.post.work);
         w.v1.resize(n, Vec3::<R>::ZERO);
@@ -340,6 +343,20 @@ impl<R: Real> World<R> {
             dissipated += d;
             injected += i;
         }
+        if let Some(i) = w.out.iter().position(|o| o.non_finite) {
+            let quantity = if w.x[i].is_finite() {
+                "velocity"
+            } else {
+                "position"
+            };
+            self.post.work = w;
+            return Err(Error::Unstable {
+                step: self.steps,
+                t: self.state.t,
+                particle: i,
+                quantity,
+            });
+        }
         if w.out.iter().any(|o| o.hit) {
             let v = w.v.clone();
             self.set_whole_step(Some(&w.x), v);
@@ -348,6 +365,7 @@ impl<R: Real> World<R> {
         self.energy.dissipated += dissipated;
         self.energy.injected += injected;
         self.post.contact_dissipated += dissipated;
+        Ok(())
     }
 
     fn update_topology(&mut self) {
