@@ -159,6 +159,8 @@ fn forward_euler_grows_even_at_tiny_dt() {
     // physics.md §2: "Forward Euler gains energy on an undamped oscillator at every dt."
     for dt in [1e-1, 1e-2, 1e-3] {
         let mut w = unit_oscillator::<f64>(IntegratorKind::Euler, dt);
+        // The closed form past ×1e3 (dt = 0.1): the runaway check, which stops it, is off.
+        w.set_runaway_check(None).unwrap();
         let e0 = w.energy().total;
         w.step_n(1_000).unwrap();
         let ratio = w.energy().total / e0;
