@@ -6,7 +6,8 @@
 //! 3. apply the impulses and teleports queued or scheduled for this step;
 //! 4. check that every position and velocity is finite;
 //! 5. attachments, rigid clusters, contacts, plasticity and breaking (world/post.rs);
-//! 6. account the energy removed by damping and put in by control.
+//! 6. account the energy removed by damping and put in by control;
+//! 7. every few steps, check for runaway growth that is still finite (world/runaway.rs).
 
 use crate::control::Control;
 use crate::damping::VelocityDamping;
@@ -49,6 +50,8 @@ pub struct World<R: Real> {
     fused: bool,
     /// The linear solve's settings (implicit Euler), kept across changes of integrator.
     solver: SolverSettings,
+    /// The runaway check (world/runaway.rs).
+    runaway: runaway::Runaway,
 }
 
 macro_rules! system {
@@ -67,6 +70,7 @@ macro_rules! system {
 mod energy;
 mod events;
 mod post;
+mod runaway;
 
 use energy::EnergyAccount;
 
@@ -113,6 +117,7 @@ impl<R: Real> World<R> {
             post: post::PostStep::default(),
             fused: true,
             solver: SolverSettings::default(),
+            runaway: runaway::Runaway::default(),
         };
         w.time_origin = w.state.t;
         w.restart_from_whole_step();
@@ -175,6 +180,7 @@ impl<R: Real> World<R> {
             None
         };
 
+        self.runaway_begin();
         self.post_begin_step();
         // 1. Integrate (with velocity damping c folded in).
         let finite = self
@@ -193,7 +199,7 @@ impl<R: Real> World<R> {
             _ => self.check_finite()?,
         }
         // 5. Attachments, contacts, plasticity and breaking.
-        self.post_stages();
+        self.post_stages()?;
         // 6. Energy removed and put in over this step (trapezoid rule on the powers).
         if let Some((d0, p0)) = rates_before {
             if let Some(c) = self.integrator.constraints_mut() {
@@ -212,7 +218,8 @@ impl<R: Real> World<R> {
         if let Some(before) = numerical {
             self.numerical_end(before);
         }
-        Ok(())
+        // 7. Runaway growth that is still finite (every `interval` steps).
+        self.runaway_after_step()
     }
 
     /// Advances `n` fixed steps (stops at the first error).

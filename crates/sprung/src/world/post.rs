@@ -185,8 +185,10 @@ impl<R: Real> World<R> {
         }
     }
 
-    /// Attachments, contacts, plasticity and breaking, in that order.
-    pub(super) fn post_stages(&mut self) {
+    /// Attachments, contacts, plasticity and breaking, in that order. A contact that gives a
+    /// non-finite position or velocity (a blow-up reaching the contact stage) is
+    /// `Error::Unstable`.
+    pub(super) fn post_stages(&mut self) -> Result<()> {
         if !self.post.attachments.is_empty() {
             self.apply_attachments();
         }
@@ -194,11 +196,12 @@ impl<R: Real> World<R> {
             self.apply_shape_matching();
         }
         if self.post.contacts() {
-            self.resolve_contacts();
+            self.resolve_contacts()?;
         }
         if !self.model.springs.limits.is_empty() {
             self.update_topology();
         }
+        Ok(())
     }
 
     /// The rigid-cluster stage: each cluster moved toward its shape in turn, on whole-step
@@ -379,7 +382,7 @@ impl<R: Real> World<R> {
         -lost
     }
 
-    fn resolve_contacts(&mut self) {
+    fn resolve_contacts(&mut self) -> Result<()> {
         let (t, dt, n) = (self.state.t, self.dt, self.state.len());
         let mut w = std::mem::take(&mut self.post.work);
         w.v1.resize(n, Vec3::<R>::ZERO);
@@ -422,12 +425,27 @@ impl<R: Real> World<R> {
             dissipated += d;
             injected += i;
         }
+        if let Some(i) = w.out.iter().position(|o| o.non_finite) {
+            let quantity = if w.x[i].is_finite() {
+                "velocity"
+            } else {
+                "position"
+            };
+            self.post.work = w;
+            return Err(Error::Unstable {
+                step: self.steps,
+                t: self.state.t,
+                particle: i,
+                quantity,
+            });
+        }
         let hits = w.out.iter().enumerate().filter(|(_, o)| o.hit);
         self.set_particles(hits.map(|(i, _)| (i, w.x[i], w.v[i])));
         self.post.work = w;
         self.energy.dissipated += dissipated;
         self.energy.injected += injected;
         self.post.contact_dissipated += dissipated;
+        Ok(())
     }
 
     fn update_topology(&mut self) {
