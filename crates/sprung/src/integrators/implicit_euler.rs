@@ -331,7 +331,7 @@ impl<R: Real> ImplicitEuler<R> {
                 mass[i].as_f64()
             }
         };
-        let total = parallel::sum(w.r.len(), &free_mass);
+        let total = parallel::sum(w.r.len(), free_mass);
         if total == 0.0 {
             return;
         }
