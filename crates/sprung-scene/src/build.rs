@@ -166,6 +166,7 @@ pub(crate) fn build<R: Real>(scene: &Scene) -> Result<World<R>, SceneError> {
     }
     // Colliders, particle collisions, attachments, hair paths, pressure (contact.rs).
     crate::contact_apply::apply(scene, &mut world, &hair)?;
+    crate::rigid::apply(scene, &mut world)?;
     Ok(world)
 }
 

@@ -183,6 +183,8 @@ pub struct Scene {
     pub soft: crate::soft::SoftBodies,
     /// `[[colliders]]`, `[collisions]`, `[[attachments]]` (contact.rs).
     pub contact: crate::contact::Contact,
+    /// `[[rigid_clusters]]` (rigid.rs).
+    pub rigid_clusters: crate::rigid::RigidClusters,
     pub(crate) origin: String,
     pub(crate) locs: Locs,
 }

@@ -15,7 +15,7 @@
 //! name = "hanging_rope"                  # optional, default: the file stem
 //!
 //! [simulation]
-//! integrator = "symplectic_euler"        # euler | symplectic_euler | leapfrog | velocity_verlet | verlet | rk4 | boris
+//! integrator = "symplectic_euler"        # euler | symplectic_euler | leapfrog | velocity_verlet | verlet | rk4 | boris | implicit_euler
 //! dt = 0.001                             # seconds, > 0
 //! duration = 5.0                         # seconds (steps = duration / dt, rounded up); OR steps = 5000
 //! record_every = 10                      # steps between recorded frames, >= 1, default 1
@@ -209,6 +209,11 @@
 //! # particle: to = 7 (global index: joined at the present offset);
 //! # path: keyframes = [[t, dx, dy, dz], ...] (offsets from where it is) or follow = "collider"
 //! release = 2.0                          # optional: s, when it lets go
+//!
+//! [[rigid_clusters]]                     # particles matched to their shape each step
+//! particles = [0, 1, 2]                  # or body (+ indices), as for control forces;
+//!                                        # at least 3 not on one line, not all pinned
+//! stiffness = 1.0                        # (0, 1], default 1 (rigid)
 //! ```
 //!
 //! Integers are accepted wherever a number is expected; counts and indices must be
@@ -226,6 +231,7 @@ mod obj;
 mod parse;
 mod physics;
 mod reader;
+mod rigid;
 mod soft;
 mod soft_parse;
 mod spans;
@@ -242,6 +248,7 @@ pub use format::{
     ControlSpec, EventSpec, ForceSpec, Precision, Scene, Simulation, SpringSpec, Target,
 };
 pub use parse::{DEFAULT_RADIUS, MAX_PARTICLES, MAX_STEPS};
+pub use rigid::{RigidClusterSpec, RigidClusters};
 pub use soft::{
     FAMILY_KEYS, HairSpec, LATTICE_FACES, LimitSpec, PressureSpec, SOFT_BODY_TYPES, SoftBodies,
     SoftBodySpec,

@@ -19,7 +19,7 @@ pub const MAX_STEPS: u64 = 1_000_000_000_000;
 /// Default particle radius, metres.
 pub const DEFAULT_RADIUS: f64 = 0.01;
 
-const TOP_KEYS: [&str; 13] = [
+const TOP_KEYS: [&str; 14] = [
     "name",
     "simulation",
     "particles",
@@ -33,6 +33,7 @@ const TOP_KEYS: [&str; 13] = [
     "colliders",
     "collisions",
     "attachments",
+    "rigid_clusters",
 ];
 const SIM_KEYS: [&str; 7] = [
     "integrator",
@@ -154,9 +155,11 @@ pub(crate) fn parse(text: &str, origin: &str, source: Option<PathBuf>) -> Res<Sc
         locs.events.push(t.loc());
     }
     let contact = crate::contact::parse(&root, colliders, count, &bodies)?;
+    let rigid_clusters = crate::rigid::parse(&root, count, &bodies)?;
     Ok(Scene {
         soft,
         contact,
+        rigid_clusters,
         name,
         source,
         simulation,

@@ -158,6 +158,7 @@ impl Scene {
             .describe_limits()
             .into_iter()
             .chain(self.contact.describe())
+            .chain(crate::rigid::describe(&self.rigid_clusters))
         {
             let _ = writeln!(o, "  {line}");
         }
