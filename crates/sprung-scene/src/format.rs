@@ -189,6 +189,8 @@ pub struct Scene {
     pub compliance: Vec<crate::xpbd::ComplianceSpec>,
     /// `[[colliders]]`, `[collisions]`, `[[attachments]]` (contact.rs).
     pub contact: crate::contact::Contact,
+    /// `[[rigid_clusters]]` (rigid.rs).
+    pub rigid_clusters: crate::rigid::RigidClusters,
     pub(crate) origin: String,
     pub(crate) locs: Locs,
 }

@@ -44,7 +44,7 @@ fn a_spring_at_omega_dt_50_stays_bounded_and_loses_energy_at_the_closed_form_rat
     // instability error or the energy grows by orders of magnitude.
     let mut s = oscillator::<f64>(IntegratorKind::SymplecticEuler, omega, 1.0, 1.0, dt);
     let blew_up = match s.step_n(200) {
-        Err(Error::Unstable { .. }) => true,
+        Err(Error::Unstable { .. } | Error::Runaway { .. }) => true,
         Err(e) => panic!("unexpected error {e}"),
         Ok(()) => s.energy().total > 1e10 * e0,
     };
@@ -113,7 +113,7 @@ fn a_hanging_spring_and_chain_come_to_rest_at_the_static_closed_form_at_a_large_
         // And it was stiff: symplectic Euler at this dt blows up on the same chain.
         let mut s = hanging_chain(n, m, k, rest, IntegratorKind::SymplecticEuler, dt);
         let blew_up = match s.step_n(2_000) {
-            Err(Error::Unstable { .. }) => true,
+            Err(Error::Unstable { .. } | Error::Runaway { .. }) => true,
             Err(e) => panic!("unexpected error {e}"),
             Ok(()) => s.positions().iter().any(|p| p.length() > 1e3),
         };

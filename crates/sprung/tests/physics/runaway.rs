@@ -188,7 +188,8 @@ fn the_stability_check_finds_the_stiffest_spring_in_closed_form() {
     let (model, _) = b.finalize::<f64>().unwrap();
     assert!(stability::stiffest_spring(&model, 1.0).is_none());
     for kind in IntegratorKind::ALL {
-        assert!(stability::is_explicit(kind), "{kind}");
+        let stiff = matches!(kind, IntegratorKind::ImplicitEuler | IntegratorKind::Xpbd);
+        assert_eq!(stability::is_explicit(kind), !stiff, "{kind}");
     }
 }
 
