@@ -4,6 +4,7 @@ mod commands;
 mod draw;
 mod output;
 mod sim;
+mod timeline;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -64,16 +65,11 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
-    /// Draw a scene: an animated GIF, or the last frame as PNG.
-    Render {
-        /// The scene file (TOML).
-        scene: PathBuf,
-        #[command(flatten)]
-        overrides: Overrides,
-        /// Output file, .gif or .png (default out/<scene name>/<scene name>.gif).
-        #[arg(long)]
-        out: Option<PathBuf>,
-    },
+    /// Draw a scene: an animated GIF, an MP4 video (through ffmpeg), or the last frame as PNG.
+    Render(commands::render::RenderArgs),
+    /// Run a scene and export its surface: one OBJ and a PC2 point cache (Blender's Mesh
+    /// Cache modifier), or an OBJ or PLY file per frame.
+    Export(commands::export::ExportArgs),
     /// Time a benchmark cloth: ns per particle-step, spring evaluations per second, bandwidth
     /// against the machine's stream triad, memory, and the scaling exponent over sizes.
     Bench(commands::bench::BenchArgs),
@@ -123,11 +119,8 @@ fn main() -> ExitCode {
             out,
         } => commands::run::run(&scene, &overrides, out, quiet),
         Command::Demo { out } => commands::demo::run(out, quiet),
-        Command::Render {
-            scene,
-            overrides,
-            out,
-        } => commands::render::run(&scene, &overrides, out, quiet),
+        Command::Render(args) => commands::render::run(&args, quiet),
+        Command::Export(args) => commands::export::run(&args, quiet),
         Command::Check { scene } => commands::check::run(&scene),
         Command::Bench(args) => commands::bench::run(&args, quiet),
         Command::Compare {

@@ -26,6 +26,8 @@ pub struct Recording {
     pub error: Option<String>,
     /// Whether something in the scene puts energy in.
     pub adds_energy: bool,
+    /// The topology of each frame (springs broken, rest lengths, pins released).
+    pub timeline: crate::timeline::Timeline,
 }
 
 impl Recording {
@@ -121,6 +123,7 @@ fn record<R: Real>(world: &mut World<R>, rec: &mut Recording, monitor: &mut Ener
         rec.growth = monitor.observe(&e);
     }
     rec.energy.push(e);
+    rec.timeline.observe(world, rec.t.len() - 1);
 }
 
 /// Runs `plan.steps` steps, recording frame 0, every `record_every` steps, and the last.
@@ -138,6 +141,7 @@ pub fn simulate<R: Real>(world: &mut World<R>, plan: &RunPlan) -> Recording {
         growth: None,
         error: None,
         adds_energy: world.adds_energy(),
+        timeline: Default::default(),
     };
     let mut monitor = EnergyMonitor::default();
     let bar = if plan.quiet {

@@ -23,8 +23,8 @@ const CLOTH: [f32; 3] = [150.0, 196.0, 168.0];
 enum Item {
     /// Spring between two projected points, with its colour.
     Edge([f32; 2], [f32; 2], [f32; 3], f32),
-    /// Particle at a projected point; `true` when pinned.
-    Particle([f32; 2], f32, bool),
+    /// Particle at a projected point: disc radius in pixels, depth, `true` when pinned.
+    Particle([f32; 2], f32, f32, bool),
 }
 
 /// Linear interpolation between two colours.
@@ -66,6 +66,19 @@ fn on_canvas(p: [f32; 3], w: f32, h: f32) -> bool {
 /// Renders one frame to straight RGBA bytes (`opts.width * opts.height * 4`); never panics,
 /// skipping non-finite particles and any edge or triangle whose indices are out of range.
 pub fn render_rgba(topo: &Topology, frame: &Frame, camera: &Camera, opts: &ViewOptions) -> Vec<u8> {
+    render_full(topo, frame, &[], None, camera, opts)
+}
+
+/// [`render_rgba`] with the frames before it drawn as trails behind the particles on no
+/// spring, and an optional banner across the bottom.
+pub(crate) fn render_full(
+    topo: &Topology,
+    frame: &Frame,
+    trail: &[Frame],
+    banner: Option<&str>,
+    camera: &Camera,
+    opts: &ViewOptions,
+) -> Vec<u8> {
     let Some(mut pm) = Pixmap::new(opts.width, opts.height) else {
         return Vec::new();
     };
@@ -91,6 +104,12 @@ pub fn render_rgba(topo: &Topology, frame: &Frame, camera: &Camera, opts: &ViewO
     let scale = |z: f32| (mid / z).clamp(0.5, 2.0);
 
     crate::colliders::draw(&mut pm, topo, frame, camera, &depth01);
+    if let Some(level) = topo.water_level {
+        draw_water(&mut pm, level, camera, false);
+    }
+    if !trail.is_empty() {
+        draw_trails(&mut pm, topo, frame, trail, camera);
+    }
     draw_triangles(&mut pm, topo, frame, camera, &get, &depth01);
 
     let mut items: Vec<(f32, usize, Item)> = Vec::with_capacity(topo.edges.len() + proj.len());
@@ -141,7 +160,19 @@ pub fn render_rgba(topo: &Topology, frame: &Frame, camera: &Camera, opts: &ViewO
     for (i, p) in proj.iter().enumerate() {
         if let Some(p) = p {
             let pinned = topo.pinned.get(i).copied().unwrap_or(false);
-            items.push((p[2], 1, Item::Particle([p[0], p[1]], p[2], pinned)));
+            let world_r = topo
+                .radii
+                .get(i)
+                .copied()
+                .filter(|r| *r > 0.0 && r.is_finite());
+            let r = match (opts.point_px, world_r) {
+                (Some(px), _) => px.max(0.0),
+                // Drawn at its radius, but never smaller than a visible dot.
+                (None, Some(wr)) => (wr * camera.pixels_per_metre(p[2], opts.width, opts.height))
+                    .clamp(1.2, w.max(h)),
+                (None, None) => base_r * scale(p[2]),
+            };
+            items.push((p[2], 1, Item::Particle([p[0], p[1]], r, p[2], pinned)));
         }
     }
     // Back to front; at equal depth edges first. Stable sort keeps the order deterministic.
@@ -163,8 +194,7 @@ pub fn render_rgba(topo: &Topology, frame: &Frame, camera: &Camera, opts: &ViewO
                     pm.stroke_path(&path, &paint(colour, 235.0), &stroke, transform, None);
                 }
             }
-            Item::Particle(c, z, pinned) => {
-                let r = base_r * scale(z);
+            Item::Particle(c, r, z, pinned) => {
                 let d = depth01(z);
                 if pinned {
                     let s = r * 1.3 + 1.0;
@@ -196,9 +226,219 @@ pub fn render_rgba(topo: &Topology, frame: &Frame, camera: &Camera, opts: &ViewO
         }
     }
 
+    if let Some(level) = topo.water_level {
+        draw_water(&mut pm, level, camera, true);
+    }
     let mut rgba = pm.take_demultiplied();
     overlay_text(&mut rgba, opts, frame.t);
+    if let Some(text) = banner {
+        overlay_banner(&mut rgba, opts, text);
+    }
     rgba
+}
+
+/// Draws the water below y = `level` as a translucent box under the camera's bounding box:
+/// the faces turned away from the camera and the surface first (`front` false), then the
+/// faces turned towards it over the bodies (`front` true), so what is under water is tinted.
+fn draw_water(pm: &mut Pixmap, level: f32, camera: &Camera, front: bool) {
+    let (lo, hi) = camera.bounds();
+    let ext = (hi[0] - lo[0])
+        .max(hi[2] - lo[2])
+        .max(hi[1] - lo[1])
+        .max(1e-6);
+    let m = 0.15 * ext;
+    let (x0, x1, z0, z1) = (lo[0] - m, hi[0] + m, lo[2] - m, hi[2] + m);
+    let bottom = lo[1].min(level) - m;
+    let eye = camera.eye();
+    let (w, h) = (pm.width(), pm.height());
+    // Each face: corners and outward normal.
+    let faces: [([[f32; 3]; 4], [f32; 3]); 5] = [
+        (
+            [
+                [x0, level, z0],
+                [x1, level, z0],
+                [x1, level, z1],
+                [x0, level, z1],
+            ],
+            [0.0, 1.0, 0.0],
+        ),
+        (
+            [
+                [x0, bottom, z1],
+                [x1, bottom, z1],
+                [x1, level, z1],
+                [x0, level, z1],
+            ],
+            [0.0, 0.0, 1.0],
+        ),
+        (
+            [
+                [x0, bottom, z0],
+                [x1, bottom, z0],
+                [x1, level, z0],
+                [x0, level, z0],
+            ],
+            [0.0, 0.0, -1.0],
+        ),
+        (
+            [
+                [x1, bottom, z0],
+                [x1, bottom, z1],
+                [x1, level, z1],
+                [x1, level, z0],
+            ],
+            [1.0, 0.0, 0.0],
+        ),
+        (
+            [
+                [x0, bottom, z0],
+                [x0, bottom, z1],
+                [x0, level, z1],
+                [x0, level, z0],
+            ],
+            [-1.0, 0.0, 0.0],
+        ),
+    ];
+    for (k, (corners, n)) in faces.iter().enumerate() {
+        let c = corners[0];
+        let towards = (0..3).map(|i| (eye[i] - c[i]) * n[i]).sum::<f32>() > 0.0;
+        // The surface is always drawn behind the bodies, as are the faces turned away.
+        let late = towards && k != 0;
+        if late != front {
+            continue;
+        }
+        let pts: Option<Vec<[f32; 3]>> = corners.iter().map(|&p| camera.project(p, w, h)).collect();
+        let Some(pts) = pts else { continue };
+        if !pts.iter().all(|p| on_canvas(*p, w as f32, h as f32)) {
+            continue;
+        }
+        let mut pb = PathBuilder::new();
+        pb.move_to(pts[0][0], pts[0][1]);
+        for p in &pts[1..] {
+            pb.line_to(p[0], p[1]);
+        }
+        pb.close();
+        if let Some(path) = pb.finish() {
+            let (colour, alpha) = if k == 0 {
+                ([90.0, 160.0, 220.0], 110.0)
+            } else {
+                ([40.0, 110.0, 190.0], 70.0)
+            };
+            pm.fill_path(
+                &path,
+                &paint(colour, alpha),
+                FillRule::Winding,
+                Transform::identity(),
+                None,
+            );
+            if k == 0 {
+                let stroke = Stroke {
+                    width: 1.2,
+                    ..Stroke::default()
+                };
+                pm.stroke_path(
+                    &path,
+                    &paint([30.0, 90.0, 160.0], 200.0),
+                    &stroke,
+                    Transform::identity(),
+                    None,
+                );
+            }
+        }
+    }
+}
+
+/// Draws each particle on no spring as a line through its positions in `trail` and now,
+/// fading towards the oldest.
+fn draw_trails(pm: &mut Pixmap, topo: &Topology, frame: &Frame, trail: &[Frame], camera: &Camera) {
+    let n = frame.positions.len();
+    let mut on_spring = vec![false; n];
+    for e in topo.edges {
+        for &p in e {
+            if let Some(s) = on_spring.get_mut(p as usize) {
+                *s = true;
+            }
+        }
+    }
+    let (w, h) = (pm.width(), pm.height());
+    let steps = trail.len();
+    // Four bands of age, each stroked once, lighter for older.
+    let bands = 4usize;
+    for band in 0..bands {
+        let mut pb = PathBuilder::new();
+        let from = steps * band / bands;
+        let to = (steps * (band + 1) / bands + 1).min(steps + 1);
+        for (i, on) in on_spring.iter().enumerate() {
+            if *on {
+                continue;
+            }
+            let mut pen = false;
+            for k in from..to {
+                let p = if k == steps {
+                    frame.positions.get(i)
+                } else {
+                    trail[k].positions.get(i)
+                };
+                match p
+                    .and_then(|&p| camera.project(p, w, h))
+                    .filter(|q| on_canvas(*q, w as f32, h as f32))
+                {
+                    Some(q) if pen => pb.line_to(q[0], q[1]),
+                    Some(q) => {
+                        pb.move_to(q[0], q[1]);
+                        pen = true;
+                    }
+                    None => pen = false,
+                }
+            }
+        }
+        if let Some(path) = pb.finish() {
+            let alpha = 60.0 + 150.0 * (band + 1) as f32 / bands as f32;
+            let stroke = Stroke {
+                width: 1.2,
+                line_cap: LineCap::Round,
+                ..Stroke::default()
+            };
+            pm.stroke_path(
+                &path,
+                &paint([70.0, 90.0, 140.0], alpha),
+                &stroke,
+                Transform::identity(),
+                None,
+            );
+        }
+    }
+}
+
+/// Draws `text` in white on a red band across the bottom of the image.
+fn overlay_banner(rgba: &mut [u8], opts: &ViewOptions, text: &str) {
+    let (w, h) = (opts.width, opts.height);
+    if w < 40 || h < 30 || rgba.len() != w as usize * h as usize * 4 {
+        return;
+    }
+    let size = (f64::from(h) / 18.0).clamp(10.0, 48.0);
+    let band_h = ((size * 1.8) as u32).min(h);
+    let start = (h - band_h) as usize * w as usize * 4;
+    let band = &mut rgba[start..];
+    let mut rgb: Vec<u8> = band.chunks_exact(4).flat_map(|_| [190u8, 30, 30]).collect();
+    {
+        let backend = BitMapBackend::with_buffer(&mut rgb, (w, band_h));
+        let area = backend.into_drawing_area();
+        let tw = crate::text::text_width(&area, text, size) as i32;
+        let x = ((w as i32 - tw) / 2).max((size * 0.4) as i32);
+        draw_text(
+            &area,
+            text,
+            size,
+            RGBColor(255, 255, 255),
+            (x, (size * 0.35) as i32),
+        );
+        let _ = area.present();
+    }
+    for (dst, src) in band.chunks_exact_mut(4).zip(rgb.chunks_exact(3)) {
+        dst[..3].copy_from_slice(src);
+        dst[3] = 255;
+    }
 }
 
 /// Fills a light vertical gradient.

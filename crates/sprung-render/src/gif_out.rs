@@ -2,7 +2,7 @@
 
 use std::borrow::Cow;
 
-use crate::{Camera, Frame, RenderError, Topology, ViewOptions, render_rgba};
+use crate::{Camera, Frame, RenderError, TimedTopology, ViewOptions, draw_frame};
 
 /// How many frames are sampled to build the palette.
 const PALETTE_SAMPLE_FRAMES: usize = 6;
@@ -67,7 +67,7 @@ impl Mapper {
 
 /// Builds a palette from a few evenly spread frames.
 fn build_palette(
-    topo: &Topology,
+    topos: &[TimedTopology],
     frames: &[Frame],
     picked: &[usize],
     camera: &Camera,
@@ -80,7 +80,8 @@ fn build_palette(
     let mut pixels: Vec<u8> = Vec::with_capacity(total / stride * 4 + 4);
     let mut k = 0usize;
     for &s in &samples {
-        let rgba = render_rgba(topo, &frames[picked[s]], camera, opts);
+        let last = s + 1 == picked.len();
+        let rgba = draw_frame(topos, frames, picked[s], last, camera, opts);
         for px in rgba.chunks_exact(4) {
             if k % stride == 0 {
                 pixels.extend_from_slice(px);
@@ -106,13 +107,15 @@ fn build_palette(
     }
 }
 
-/// Renders the `picked` frames and encodes them as an infinitely looping GIF.
+/// Renders the `picked` frames and encodes them as an infinitely looping GIF; a banner's last
+/// frame is held for two seconds.
 pub(crate) fn encode(
-    topo: &Topology,
+    topos: &[TimedTopology],
     frames: &[Frame],
     picked: &[usize],
     camera: &Camera,
     opts: &ViewOptions,
+    progress: &mut dyn FnMut(usize, usize),
 ) -> Result<Vec<u8>, RenderError> {
     let (Ok(w), Ok(h)) = (u16::try_from(opts.width), u16::try_from(opts.height)) else {
         return Err(RenderError::Encode(format!(
@@ -121,14 +124,15 @@ pub(crate) fn encode(
         )));
     };
     let enc_err = |e: gif::EncodingError| RenderError::Encode(e.to_string());
-    let palette = build_palette(topo, frames, picked, camera, opts);
+    let palette = build_palette(topos, frames, picked, camera, opts);
     let mut mapper = Mapper::new(&palette);
     let mut out = Vec::new();
     {
         let mut encoder = gif::Encoder::new(&mut out, w, h, &palette).map_err(enc_err)?;
         encoder.set_repeat(gif::Repeat::Infinite).map_err(enc_err)?;
-        for &i in picked {
-            let rgba = render_rgba(topo, &frames[i], camera, opts);
+        for (k, &i) in picked.iter().enumerate() {
+            let last = k + 1 == picked.len();
+            let rgba = draw_frame(topos, frames, i, last, camera, opts);
             let indices: Vec<u8> = rgba
                 .chunks_exact(4)
                 .map(|p| mapper.index(p[0], p[1], p[2]))
@@ -136,11 +140,16 @@ pub(crate) fn encode(
             let frame = gif::Frame {
                 width: w,
                 height: h,
-                delay: opts.frame_delay_cs,
+                delay: if last && opts.banner.is_some() {
+                    opts.frame_delay_cs.max(200)
+                } else {
+                    opts.frame_delay_cs
+                },
                 buffer: Cow::Owned(indices),
                 ..gif::Frame::default()
             };
             encoder.write_frame(&frame).map_err(enc_err)?;
+            progress(k + 1, picked.len());
         }
         encoder.into_inner().map_err(enc_err)?;
     }

@@ -102,21 +102,87 @@ fn fmt_tick(v: &f64) -> String {
     }
 }
 
-/// Finite `(t, value)` points of a series split into runs at non-finite samples, clamped
-/// into the plotted ranges (plotters overflows on points far outside them).
+/// Finite `(t, value)` points of a series as polylines clipped to the plotted ranges: a
+/// line leaving the panel is cut where it crosses the border and resumes where it comes
+/// back; non-finite samples break the line.
 fn segments(t: &[f64], values: &[f64], xr: &Range<f64>, yr: &Range<f64>) -> Vec<Vec<(f64, f64)>> {
-    let mut out = vec![Vec::new()];
+    let inside =
+        |p: (f64, f64)| xr.start <= p.0 && p.0 <= xr.end && yr.start <= p.1 && p.1 <= yr.end;
+    let mut out: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
+    let mut prev: Option<(f64, f64)> = None;
     for (&x, &y) in t.iter().zip(values) {
-        if x.is_finite() && y.is_finite() {
-            if let Some(last) = out.last_mut() {
-                last.push((x.max(xr.start).min(xr.end), y.max(yr.start).min(yr.end)));
-            }
-        } else if out.last().is_some_and(|s| !s.is_empty()) {
+        if !(x.is_finite() && y.is_finite()) {
+            prev = None;
             out.push(Vec::new());
+            continue;
         }
+        let p = (x, y);
+        match prev {
+            None => {
+                if inside(p) {
+                    out.push(vec![p]);
+                }
+            }
+            Some(q) => {
+                if let Some((a, b)) = clip(q, p, xr, yr) {
+                    let last = out.last_mut().filter(|s| s.last() == Some(&a));
+                    match last {
+                        Some(seg) => seg.push(b),
+                        None => out.push(vec![a, b]),
+                    }
+                }
+            }
+        }
+        prev = Some(p);
     }
     out.retain(|s| !s.is_empty());
     out
+}
+
+/// The part of the segment `a`–`b` inside the rectangle `xr` × `yr` (Liang–Barsky), if any.
+fn clip(
+    a: (f64, f64),
+    b: (f64, f64),
+    xr: &Range<f64>,
+    yr: &Range<f64>,
+) -> Option<((f64, f64), (f64, f64))> {
+    let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+    let (mut t0, mut t1) = (0.0f64, 1.0f64);
+    for (p, q) in [
+        (-dx, a.0 - xr.start),
+        (dx, xr.end - a.0),
+        (-dy, a.1 - yr.start),
+        (dy, yr.end - a.1),
+    ] {
+        if p == 0.0 {
+            if q < 0.0 {
+                return None;
+            }
+        } else {
+            let r = q / p;
+            if !r.is_finite() {
+                return None;
+            }
+            if p < 0.0 {
+                t0 = t0.max(r);
+            } else {
+                t1 = t1.min(r);
+            }
+        }
+    }
+    if t0 > t1 {
+        return None;
+    }
+    let at = |t: f64| {
+        if t == 0.0 {
+            a
+        } else if t == 1.0 {
+            b
+        } else {
+            (a.0 + t * dx, a.1 + t * dy)
+        }
+    };
+    Some((at(t0), at(t1)))
 }
 
 /// Supersampling factor: plots are drawn this much larger, then averaged down (anti-aliasing).
@@ -326,7 +392,8 @@ pub fn plot_series(
     })
 }
 
-/// Several panels side by side (compare.png), all with the same x and y ranges so they compare.
+/// Several panels side by side (compare.png), sharing the time axis; each panel has its own
+/// y range (one integrator's blow-up does not flatten the others' curves).
 pub fn plot_panels(path: &Path, title: &str, panels: &[Panel]) -> Result<(), RenderError> {
     if panels.is_empty() {
         return Err(RenderError::InvalidInput(
@@ -337,12 +404,6 @@ pub fn plot_panels(path: &Path, title: &str, panels: &[Panel]) -> Result<(), Ren
         check_lengths(&format!("panel '{}': ", p.title), &p.t, &p.series)?;
     }
     let x = padded_range(panels.iter().flat_map(|p| p.t.iter().copied()), 0.0);
-    let y = padded_range(
-        panels
-            .iter()
-            .flat_map(|p| values_at_finite_t(&p.t, &p.series)),
-        0.05,
-    );
     let names = legend_names(panels.iter().map(|p| p.series.as_slice()));
     // At most three panels a row, so six integrators read as a 2 × 3 grid.
     let count = panels.len().min(16);
@@ -364,9 +425,38 @@ pub fn plot_panels(path: &Path, title: &str, panels: &[Panel]) -> Result<(), Ren
                 &p.t,
                 &p.series,
                 x.clone(),
-                y.clone(),
+                padded_range(values_at_finite_t(&p.t, &p.series), 0.05),
             )?;
         }
         draw_legend(&legend_area, &names)
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lines_are_cut_at_the_panel_border() {
+        let (xr, yr) = (0.0..10.0, 0.0..1.0);
+        // Up through the top at t = 1.5, back in at t = 3.5.
+        let t = [0.0, 1.0, 2.0, 3.0, 4.0, 5.0];
+        let v = [0.0, 0.5, 1.5, 1.5, 0.5, 0.5];
+        let segs = segments(&t, &v, &xr, &yr);
+        assert_eq!(
+            segs,
+            vec![
+                vec![(0.0, 0.0), (1.0, 0.5), (1.5, 1.0)],
+                vec![(3.5, 1.0), (4.0, 0.5), (5.0, 0.5)]
+            ]
+        );
+        // Every point drawn lies inside the panel, even for values far outside.
+        let v = [0.0, 1e200, -1e200, 0.2, f64::NAN, 0.3];
+        for s in segments(&t, &v, &xr, &yr) {
+            for p in s {
+                assert!(xr.contains(&p.0) && (0.0..=1.0).contains(&p.1), "{p:?}");
+            }
+        }
+        assert_eq!(clip((0.0, 2.0), (5.0, 3.0), &xr, &yr), None);
+    }
 }

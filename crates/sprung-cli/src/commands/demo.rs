@@ -17,8 +17,16 @@ pub fn run(out: Option<PathBuf>, quiet: bool) -> Result<ExitCode, String> {
         title: Some("sprung demo: cloth pinned at two corners".into()),
         ..Default::default()
     };
-    sprung_render::render_gif(&gif, &outcome.topology.view(), &outcome.frames(), &opts)
-        .map_err(|e| e.to_string())?;
+    let topos = outcome.rec.timeline.views();
+    let frames = outcome.frames();
+    let bar = super::render::frame_bar(
+        sprung_render::gif_frame_count(frames.len(), opts.max_frames),
+        quiet,
+    );
+    let mut tick = |done: usize, _: usize| bar.set_position(done as u64);
+    let drawn = sprung_render::render_gif_timed(&gif, &topos, &frames, &opts, &mut tick);
+    bar.finish_and_clear();
+    drawn.map_err(|e| e.to_string())?;
     files.push(gif);
     print!("{}", outcome.summary().table());
     print_files(&files);

@@ -4,6 +4,7 @@ pub mod bench;
 pub mod check;
 pub mod compare;
 pub mod demo;
+pub mod export;
 pub mod render;
 pub mod run;
 
@@ -33,6 +34,7 @@ impl Topology {
             triangles: &self.triangles,
             pinned: &self.pinned,
             colliders: &self.colliders,
+            ..Default::default()
         }
     }
 }
