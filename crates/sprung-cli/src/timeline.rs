@@ -45,10 +45,12 @@ fn unchanged<R: Real>(world: &World<R>, t: &Topology) -> bool {
 impl Timeline {
     /// Records the topology of `world` as frame `frame`'s, if it differs from the last one.
     pub fn observe<R: Real>(&mut self, world: &World<R>, frame: usize) {
-        if let Some((_, last)) = self.snapshots.last() {
-            if unchanged(world, last) {
-                return;
-            }
+        if self
+            .snapshots
+            .last()
+            .is_some_and(|(_, last)| unchanged(world, last))
+        {
+            return;
         }
         if self.snapshots.is_empty() {
             self.radii = world

@@ -139,10 +139,9 @@ fn pc2_holds_every_recorded_position_and_obj_the_cloth_surface() {
         assert_eq!(f32_at(&pc2, 32 + 4 * k), want as f32, "value {k}");
     }
     // The positions move: the cache is not one frame repeated.
-    assert_ne!(
-        f32_at(&pc2, 32 + 4),
-        f32_at(&pc2, 32 + (frames - 1) * n * 12 + 4)
-    );
+    // The positions move (the far free corner falls): not one frame repeated.
+    let y_far = |f: usize| f32_at(&pc2, 32 + (f * n + n - 1) * 12 + 4);
+    assert!(y_far(frames - 1) < y_far(0) - 1e-3);
 
     // A 24 × 24 cloth: two triangles per quad; the lines are the springs on no triangle edge,
     // the other shear diagonal of each quad and the bending springs two apart along rows and
@@ -333,6 +332,8 @@ fn render_writes_an_mp4_through_ffmpeg() {
         "scenes/hanging_rope.toml",
         "--steps",
         "300",
+        "--record-every",
+        "10",
         "--size",
         "161x121",
         "--frames",

@@ -76,7 +76,7 @@ pub(crate) fn before_runaway(frames: &[Frame]) -> usize {
     let limit = extent(first).max(1e-3) * 20.0;
     frames
         .iter()
-        .position(|f| !(extent(f) <= limit))
+        .position(|f| extent(f).partial_cmp(&limit) != Some(std::cmp::Ordering::Less))
         .unwrap_or(frames.len())
         .max(1)
 }

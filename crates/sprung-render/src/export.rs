@@ -337,6 +337,6 @@ mod tests {
         assert_eq!(&body[49..53], &0i32.to_le_bytes());
         assert_eq!(&body[61..65], &2i32.to_le_bytes());
         assert_eq!(&body[65..69], &3i32.to_le_bytes());
-        assert_eq!(&body[4..8], &1.0f32.to_le_bytes());
+        assert_eq!(&body[12..16], &1.0f32.to_le_bytes(), "vertex 1 x");
     }
 }

@@ -373,12 +373,11 @@ fn draw_trails(pm: &mut Pixmap, topo: &Topology, frame: &Frame, trail: &[Frame],
                 continue;
             }
             let mut pen = false;
-            for k in from..to {
-                let p = if k == steps {
-                    frame.positions.get(i)
-                } else {
-                    trail[k].positions.get(i)
-                };
+            let past = trail[from.min(steps)..to.min(steps)]
+                .iter()
+                .map(|f| f.positions.get(i));
+            let now = (to > steps).then(|| frame.positions.get(i));
+            for p in past.chain(now) {
                 match p
                     .and_then(|&p| camera.project(p, w, h))
                     .filter(|q| on_canvas(*q, w as f32, h as f32))
