@@ -131,7 +131,8 @@ fn flat_horizontal(frames: &[sprung_render::Frame]) -> bool {
 
 /// The view a scene gets unless `--camera` says otherwise, from what it contains: discs
 /// and orbits (no springs, flat in y) are seen from above, with small points when there
-/// are many and trails when there are few; few free particles get trails (paths, orbits).
+/// are many; few free particles get trails (paths, orbits); many particles on springs
+/// with no faces (hair) are drawn as lines only.
 pub fn scene_view(o: &Outcome, frames: &[sprung_render::Frame], opts: &mut ViewOptions) {
     let free = free_particles(o);
     let all_free = free == o.rec.n && o.topology.edges.is_empty();
@@ -140,6 +141,11 @@ pub fn scene_view(o: &Outcome, frames: &[sprung_render::Frame], opts: &mut ViewO
     }
     if all_free && free > MANY_POINTS {
         opts.point_px = Some(1.0);
+    }
+    // Many particles all on springs and no faces (hair, bundles of ropes): the strands are
+    // the picture, so they are drawn as lines without discs.
+    if free == 0 && o.rec.n > MANY_POINTS && o.topology.triangles.is_empty() {
+        opts.point_px = Some(0.0);
     }
     if free > 0 && free <= FEW_POINTS {
         opts.trail_frames = frames.len();
