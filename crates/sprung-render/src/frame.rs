@@ -152,10 +152,14 @@ pub(crate) fn render_full(
         })
         .collect();
     let mut base_r = (opts.width.min(opts.height) as f32 / 160.0).clamp(1.5, 6.0);
+    // In a mesh, discs stay under a fifth of the typical spring so the springs still show
+    // (a soft body's contact radius can be half its spacing).
+    let mut cap = f32::INFINITY;
     if !lens.is_empty() {
         let half = lens.len() / 2;
         let (_, median, _) = lens.select_nth_unstable_by(half, f32::total_cmp);
         base_r = base_r.min(*median * 0.2);
+        cap = (*median * 0.18).max(1.2);
     }
     for (i, p) in proj.iter().enumerate() {
         if let Some(p) = p {
@@ -169,7 +173,8 @@ pub(crate) fn render_full(
                 (Some(px), _) => px.max(0.0),
                 // Drawn at its radius, but never smaller than a visible dot.
                 (None, Some(wr)) => (wr * camera.pixels_per_metre(p[2], opts.width, opts.height))
-                    .clamp(1.2, w.max(h)),
+                    .clamp(1.2, w.max(h))
+                    .min(cap),
                 (None, None) => base_r * scale(p[2]),
             };
             items.push((p[2], 1, Item::Particle([p[0], p[1]], r, p[2], pinned)));
