@@ -5,3 +5,4 @@
 
 mod bench;
 mod cli;
+mod export;
