@@ -5,6 +5,7 @@
 //! Particle attributes are one contiguous array each (structure of arrays). A particle with
 //! `inv_mass == 0` is pinned or kinematic: forces do not move it (physics.md §1 notation).
 
+use crate::error::{Error, Result};
 use crate::real::Real;
 use crate::spring_plan::SpringPlan;
 
@@ -194,9 +195,10 @@ pub struct Model<R: Real> {
 
 impl<R: Real> Model<R> {
     /// A model of these particles and springs (and, for drawing and wind, triangles and
-    /// bodies). The arrays `mass`, `inv_mass`, `radius` and `charge` have one entry per
-    /// particle; spring ends must be particle indices (the builder checks all of this).
-    #[must_use]
+    /// bodies), checked as [`Model::validate`] checks it: one entry per particle in `mass`,
+    /// `inv_mass`, `radius` and `charge`, one per spring in each spring array, spring ends
+    /// and triangle corners that are particle indices, and finite values in range. The
+    /// error names the first thing wrong and what is allowed.
     pub fn from_parts(
         mass: Vec<R>,
         inv_mass: Vec<R>,
@@ -205,25 +207,145 @@ impl<R: Real> Model<R> {
         springs: Springs<R>,
         triangles: Vec<[u32; 3]>,
         bodies: Vec<Body>,
-    ) -> Self {
-        let spring_plan = SpringPlan::build(
-            inv_mass.len(),
-            &springs.a,
-            &springs.b,
-            &springs.stiffness,
-            &springs.damping,
-        );
-        Self {
+    ) -> Result<Self> {
+        let mut model = Self {
             mass,
             inv_mass,
             radius,
             charge,
             springs,
             incidence: std::sync::OnceLock::new(),
-            spring_plan,
+            spring_plan: SpringPlan::default(),
             triangles,
             bodies,
+        };
+        model.validate()?;
+        model.rebuild_topology();
+        Ok(model)
+    }
+
+    /// Checks what the step relies on and a user can change through the public fields:
+    /// - `mass`, `inv_mass`, `radius` and `charge` have one entry per particle (at most
+    ///   2³¹ − 1 particles); every mass is finite and > 0, every inverse mass finite and
+    ///   >= 0 (0: pinned), every radius finite and >= 0, every charge finite;
+    /// - `springs.b`, `rest_length`, `stiffness`, `damping` and `family` have one entry per
+    ///   spring of `springs.a` (`limits` and `rest_length0` one each or none); every end is a
+    ///   particle index, the two ends differ; rest lengths, stiffnesses and dampings are
+    ///   finite and >= 0;
+    /// - every triangle corner is a particle index, and every body's ranges lie within the
+    ///   particles, springs and triangles.
+    ///
+    /// [`World::new`](crate::World::new) calls it (the spring sum reads particles by the
+    /// spring ends without checking each read, which is sound only because of this).
+    pub fn validate(&self) -> Result<()> {
+        let n = self.mass.len();
+        if n > u32::MAX as usize / 2 {
+            return Err(Error::invalid(
+                "model",
+                format!("at most {} particles are supported, got {n}", u32::MAX / 2),
+            ));
         }
+        let count = |what: &str, len: usize, per: &str, want: usize| {
+            if len == want {
+                Ok(())
+            } else {
+                Err(Error::invalid(
+                    "model",
+                    format!("{what} has {len} entries but there are {want} {per} (one entry each)"),
+                ))
+            }
+        };
+        count("inv_mass", self.inv_mass.len(), "particles", n)?;
+        count("radius", self.radius.len(), "particles", n)?;
+        count("charge", self.charge.len(), "particles", n)?;
+        let sp = &self.springs;
+        let m = sp.a.len();
+        count("springs.b", sp.b.len(), "springs", m)?;
+        count("springs.rest_length", sp.rest_length.len(), "springs", m)?;
+        count("springs.stiffness", sp.stiffness.len(), "springs", m)?;
+        count("springs.damping", sp.damping.len(), "springs", m)?;
+        count("springs.family", sp.family.len(), "springs", m)?;
+        if !sp.limits.is_empty() || !sp.rest_length0.is_empty() {
+            count("springs.limits", sp.limits.len(), "springs", m)?;
+            count("springs.rest_length0", sp.rest_length0.len(), "springs", m)?;
+        }
+        let bad = |what: String, allowed: &str, x: R| {
+            Err(Error::invalid(what, format!("must be {allowed}, got {x}")))
+        };
+        for i in 0..n {
+            let (w, r, q) = (self.inv_mass[i], self.radius[i], self.charge[i]);
+            if !(self.mass[i].is_finite() && self.mass[i] > R::zero()) {
+                return bad(
+                    format!("particle {i} mass"),
+                    "a positive finite number",
+                    self.mass[i],
+                );
+            }
+            if !(w.is_finite() && w >= R::zero()) {
+                return bad(
+                    format!("particle {i} inv_mass"),
+                    "a finite number >= 0 (0: pinned)",
+                    w,
+                );
+            }
+            if !(r.is_finite() && r >= R::zero()) {
+                return bad(format!("particle {i} radius"), "a finite number >= 0", r);
+            }
+            if !q.is_finite() {
+                return bad(format!("particle {i} charge"), "finite", q);
+            }
+        }
+        for s in 0..m {
+            let (a, b) = (sp.a[s] as usize, sp.b[s] as usize);
+            if a >= n || b >= n {
+                return Err(Error::OutOfRange {
+                    what: format!("spring {s} end"),
+                    index: if a >= n { a } else { b },
+                    count: n,
+                });
+            }
+            if a == b {
+                return Err(Error::invalid(
+                    format!("spring {s}"),
+                    format!("joins particle {a} to itself"),
+                ));
+            }
+            let params = [
+                ("rest_length", sp.rest_length[s]),
+                ("stiffness", sp.stiffness[s]),
+                ("damping", sp.damping[s]),
+            ];
+            for (what, x) in params {
+                if !(x.is_finite() && x >= R::zero()) {
+                    return bad(format!("spring {s} {what}"), "a finite number >= 0", x);
+                }
+            }
+        }
+        for (t, tri) in self.triangles.iter().enumerate() {
+            if let Some(&i) = tri.iter().find(|&&i| i as usize >= n) {
+                return Err(Error::OutOfRange {
+                    what: format!("triangle {t} corner"),
+                    index: i as usize,
+                    count: n,
+                });
+            }
+        }
+        for body in &self.bodies {
+            let ranges = [
+                ("particles", &body.particles, n),
+                ("springs", &body.springs, m),
+                ("triangles", &body.triangles, self.triangles.len()),
+            ];
+            for (what, r, total) in ranges {
+                if r.start > r.end || r.end > total {
+                    return Err(Error::invalid(
+                        format!("body '{}' {what}", body.name),
+                        format!("range {r:?} must lie within 0..{total}"),
+                    ));
+                }
+            }
+        }
+        Ok(())
     }
 
     /// The springs of each particle (built on first use).
@@ -241,7 +363,12 @@ impl<R: Real> Model<R> {
 
     /// Rebuilds what is derived from the spring end points and parameters (the incidence and
     /// the spring plan): call after adding, removing or reconnecting springs, or changing
-    /// their stiffness or damping. [`World::new`](crate::World::new) calls it.
+    /// their stiffness or damping. [`World::new`](crate::World::new) calls it, after
+    /// [`Model::validate`].
+    ///
+    /// # Panics
+    /// If a spring end is not a particle index (which [`Model::validate`] reports as an
+    /// error: call it first after changing the ends by hand).
     pub fn rebuild_topology(&mut self) {
         self.incidence = std::sync::OnceLock::new();
         let sp = &self.springs;

@@ -28,10 +28,21 @@ pub trait Real:
     type Vec3: Vector3<Self>;
     /// `"f32"` or `"f64"`.
     const NAME: &'static str;
+    /// Which of the two it is, for code that picks a kernel by precision.
+    const PRECISION: Precision;
     /// Converts from `f64` (rounding for `f32`).
     fn lit(x: f64) -> Self;
     /// Converts to `f64` (exact).
     fn as_f64(self) -> f64;
+}
+
+/// The two precisions a [`Real`] can be.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Precision {
+    /// `f32`: 4-byte scalars, 12-byte vectors.
+    F32,
+    /// `f64`: 8-byte scalars, 24-byte vectors.
+    F64,
 }
 
 /// The vector operations the engine needs, implemented by glam's `Vec3` and `DVec3`.
@@ -72,10 +83,11 @@ pub trait Vector3<R>:
 }
 
 macro_rules! impl_real {
-    ($r:ty, $v:ty, $name:literal) => {
+    ($r:ty, $v:ty, $name:literal, $p:ident) => {
         impl Real for $r {
             type Vec3 = $v;
             const NAME: &'static str = $name;
+            const PRECISION: Precision = Precision::$p;
             #[inline(always)]
             fn lit(x: f64) -> Self {
                 x as $r
@@ -119,8 +131,8 @@ macro_rules! impl_real {
     };
 }
 
-impl_real!(f32, glam::Vec3, "f32");
-impl_real!(f64, glam::DVec3, "f64");
+impl_real!(f32, glam::Vec3, "f32", F32);
+impl_real!(f64, glam::DVec3, "f64", F64);
 
 /// The vector type of precision `R`.
 pub type Vec3<R> = <R as Real>::Vec3;

@@ -132,6 +132,13 @@ impl ChunkItems {
 impl SpringPlan {
     /// The plan of `particles` particles joined by springs `a[s]`–`b[s]` of stiffness
     /// `k[s]` and damping `kd[s]` (which say which segments are uniform).
+    ///
+    /// Every local end the plan keeps is below its chunk's length ([`SpringPlan::chunk_len`]):
+    /// the spring sum reads particles by them unchecked, which this makes sound.
+    ///
+    /// # Panics
+    /// If `a` and `b` differ in length, or a spring end is not below `particles`
+    /// ([`Model::validate`](crate::Model::validate) reports both as errors first).
     #[must_use]
     pub fn build<R: bytemuck::Pod>(
         particles: usize,
@@ -142,6 +149,17 @@ impl SpringPlan {
     ) -> Self {
         let chunks = particles.div_ceil(PLAN_CHUNK);
         const { assert!(PLAN_CHUNK <= 1 << 16, "local indices are u16") };
+        // The invariant of the plan: with every end below `particles`, an end i of chunk
+        // i / PLAN_CHUNK is, as i − chunk start, below that chunk's length.
+        assert_eq!(a.len(), b.len(), "spring ends: as many a as b");
+        if let Some(s) =
+            (0..a.len()).find(|&s| a[s] as usize >= particles || b[s] as usize >= particles)
+        {
+            panic!(
+                "spring {s} joins particles {} and {}, but there are {particles}",
+                a[s], b[s]
+            );
+        }
         fn bits<R: bytemuck::Pod>(p: &R) -> &[u8] {
             bytemuck::bytes_of(p)
         }

@@ -74,6 +74,10 @@ impl<R: Real> World<R> {
         dt: f64,
     ) -> Result<Self> {
         positive("dt", dt)?;
+        // The model's fields are public: what the step relies on (array lengths, spring ends
+        // inside the particles, finite parameters) is checked again, and the plan derived
+        // from the springs is rebuilt below, as a user may have changed them since it was made.
+        model.validate()?;
         if state.len() != model.particle_count() {
             return Err(Error::invalid(
                 "state",
@@ -84,8 +88,6 @@ impl<R: Real> World<R> {
                 ),
             ));
         }
-        // The plan is derived from the springs, which a user may have changed since the
-        // model was made.
         let mut model = model;
         model.rebuild_topology();
         let mut w = Self {

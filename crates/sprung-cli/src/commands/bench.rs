@@ -237,7 +237,7 @@ fn cloth_run<R: Real>(
         precision: args.precision.clone(),
         integrator: kind.name().to_string(),
         fused,
-        simd: sprung::simd::level().name().to_string(),
+        simd: sprung::simd_level_name().to_string(),
         first_step_ms: first * 1e3,
         spring_evals_per_s: springs as f64 / sec,
         bytes_per_step: bytes,

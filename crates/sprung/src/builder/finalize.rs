@@ -157,7 +157,7 @@ impl ModelBuilder {
             springs,
             self.triangles,
             self.bodies,
-        );
+        )?;
         Ok((model, State::new(x, v)))
     }
 }

@@ -21,8 +21,12 @@ use crate::integrators::FusedUpdate;
 use crate::model::{Model, Springs};
 use crate::parallel;
 use crate::real::{Real, Vec3, Vector3};
-use crate::simd::{Level, level};
+use crate::simd::{self, Job, Simd};
 use crate::spring_plan::{PLAN_CHUNK, SpringPlan};
+
+mod kernels;
+
+use kernels::{add_crossing, add_internal, crossing_block};
 
 /// The springs of the model, as a force.
 #[derive(Debug, Default)]
@@ -49,10 +53,10 @@ impl<R: Real> SpringForces<R> {
         }
     }
 
-    /// Computes the force of every crossing spring of `plan` into the scratch array:
-    /// [`LANES`] at a time, from ends gathered across the whole model, in tasks of
-    /// [`CROSSING_TASK`] springs (in parallel when the model is above the parallel threshold;
-    /// a crossing spring's force is the same whichever task computes it).
+    /// Computes the force of every crossing spring of `plan` into the scratch array
+    /// ([`kernels::crossing_block`]), in tasks of [`CROSSING_TASK`] springs (in parallel when
+    /// the model is above the parallel threshold; a crossing spring's force is the same
+    /// whichever task computes it).
     fn crossing_forces(
         &mut self,
         plan: &SpringPlan,
@@ -65,15 +69,7 @@ impl<R: Real> SpringForces<R> {
         let big = x.len() >= parallel::threshold();
         parallel::chunks1_if(big, &mut self.crossing, CROSSING_TASK, |c, out| {
             let ids = &list[c * CROSSING_TASK..c * CROSSING_TASK + out.len()];
-            #[cfg(target_arch = "x86_64")]
-            match level() {
-                // SAFETY: the CPU has AVX-512F and AVX2 (the level says so).
-                Level::Avx512 => return unsafe { crossing_avx512(sp, ids, x, v, out) },
-                // SAFETY: the CPU has AVX2 (the level says so).
-                Level::Avx2 => return unsafe { crossing_avx2(sp, ids, x, v, out) },
-                Level::Portable => {}
-            }
-            crossing_block(sp, ids, x, v, out, Level::Portable);
+            simd::run(CrossingJob { sp, ids, x, v, out });
         });
     }
 
@@ -111,15 +107,13 @@ impl<R: Real> SpringForces<R> {
             update,
         };
         let chunk_pass = |c: usize, xc: &mut [Vec3<R>], vc: &mut [Vec3<R>], acc: &mut [Vec3<R>]| {
-            #[cfg(target_arch = "x86_64")]
-            match level() {
-                // SAFETY: the CPU has AVX-512F and AVX2 (the level says so).
-                Level::Avx512 => return unsafe { pass.chunk_avx512(c, xc, vc, acc) },
-                // SAFETY: the CPU has AVX2 (the level says so).
-                Level::Avx2 => return unsafe { pass.chunk_avx2(c, xc, vc, acc) },
-                Level::Portable => {}
-            }
-            pass.chunk(c, xc, vc, acc, Level::Portable)
+            simd::run(FusedChunk {
+                pass: &pass,
+                c,
+                xc,
+                vc,
+                acc,
+            })
         };
         match base {
             Some(base) => parallel::chunks3(x, v, base, PLAN_CHUNK, |c, xc, vc, bc| {
@@ -146,230 +140,82 @@ struct FusedPass<'a, R: Real> {
     update: FusedUpdate<R>,
 }
 
-impl<R: Real> FusedPass<'_, R> {
-    /// Chunk `c`: its spring sums into `acc` (which holds the other forces), accelerations,
-    /// then the integrator's update. Returns the first particle that is not finite.
+/// Chunk `c` of a fused pass: its spring sums into `acc` (which holds the other forces),
+/// accelerations, then the integrator's update. Returns the first particle that is not
+/// finite.
+struct FusedChunk<'a, 'b, R: Real> {
+    pass: &'b FusedPass<'a, R>,
+    c: usize,
+    xc: &'b mut [Vec3<R>],
+    vc: &'b mut [Vec3<R>],
+    acc: &'b mut [Vec3<R>],
+}
+
+impl<R: Real> Job for FusedChunk<'_, '_, R> {
+    type Out = Option<usize>;
     #[inline(always)]
-    fn chunk(
-        &self,
-        c: usize,
-        xc: &mut [Vec3<R>],
-        vc: &mut [Vec3<R>],
-        acc: &mut [Vec3<R>],
-        level: Level,
-    ) -> Option<usize> {
+    fn run<S: Simd>(self, s: S) -> Option<usize> {
+        let Self {
+            pass,
+            c,
+            xc,
+            vc,
+            acc,
+        } = self;
         let start = c * PLAN_CHUNK;
-        add_internal(self.sp, self.plan, c, xc, vc, acc, level);
-        add_crossing::<R>(self.plan.crossing_ends(c), self.cross, acc);
-        let g = self.g;
-        for (ai, &wi) in acc.iter_mut().zip(&self.w[start..start + xc.len()]) {
+        add_internal(s, pass.sp, pass.plan, c, xc, vc, acc);
+        add_crossing::<R>(pass.plan.crossing_ends(c), pass.cross, acc);
+        let g = pass.g;
+        for (ai, &wi) in acc.iter_mut().zip(&pass.w[start..start + xc.len()]) {
             *ai = if wi == R::zero() {
                 Vec3::<R>::ZERO
             } else {
                 *ai * wi + g
             };
         }
-        self.update.apply(xc, vc, acc).map(|k| start + k)
-    }
-
-    /// [`chunk`](Self::chunk) compiled for AVX2.
-    ///
-    /// # Safety
-    /// The CPU must have AVX2.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    unsafe fn chunk_avx2(
-        &self,
-        c: usize,
-        xc: &mut [Vec3<R>],
-        vc: &mut [Vec3<R>],
-        acc: &mut [Vec3<R>],
-    ) -> Option<usize> {
-        self.chunk(c, xc, vc, acc, Level::Avx2)
-    }
-
-    /// [`chunk`](Self::chunk) compiled for AVX-512F.
-    ///
-    /// # Safety
-    /// The CPU must have AVX-512F and AVX2.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,avx512f")]
-    unsafe fn chunk_avx512(
-        &self,
-        c: usize,
-        xc: &mut [Vec3<R>],
-        vc: &mut [Vec3<R>],
-        acc: &mut [Vec3<R>],
-    ) -> Option<usize> {
-        self.chunk(c, xc, vc, acc, Level::Avx512)
+        pass.update.apply(xc, vc, acc).map(|k| start + k)
     }
 }
 
-/// Chunk `c`'s spring sums (internal, then crossing) into `f`, compiled for AVX2.
-///
-/// # Safety
-/// The CPU must have AVX2.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn springs_avx2<R: Real>(
-    sp: &Springs<R>,
-    plan: &SpringPlan,
+/// Chunk `c`'s spring sums (internal, then crossing) into `f`.
+struct SpringChunk<'a, R: Real> {
+    sp: &'a Springs<R>,
+    plan: &'a SpringPlan,
     c: usize,
-    x: &[Vec3<R>],
-    v: &[Vec3<R>],
-    f: &mut [Vec3<R>],
-    cross: &[Vec3<R>],
-) {
-    add_internal(sp, plan, c, x, v, f, Level::Avx2);
-    add_crossing::<R>(plan.crossing_ends(c), cross, f);
+    x: &'a [Vec3<R>],
+    v: &'a [Vec3<R>],
+    f: &'a mut [Vec3<R>],
+    cross: &'a [Vec3<R>],
 }
 
-/// Chunk `c`'s spring sums (internal, then crossing) into `f`, compiled for AVX-512F.
-///
-/// # Safety
-/// The CPU must have AVX-512F and AVX2.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,avx512f")]
-unsafe fn springs_avx512<R: Real>(
-    sp: &Springs<R>,
-    plan: &SpringPlan,
-    c: usize,
-    x: &[Vec3<R>],
-    v: &[Vec3<R>],
-    f: &mut [Vec3<R>],
-    cross: &[Vec3<R>],
-) {
-    add_internal(sp, plan, c, x, v, f, Level::Avx512);
-    add_crossing::<R>(plan.crossing_ends(c), cross, f);
+impl<R: Real> Job for SpringChunk<'_, R> {
+    type Out = ();
+    #[inline(always)]
+    fn run<S: Simd>(self, s: S) {
+        add_internal(s, self.sp, self.plan, self.c, self.x, self.v, self.f);
+        add_crossing::<R>(self.plan.crossing_ends(self.c), self.cross, self.f);
+    }
+}
+
+/// The forces of crossing springs `ids` on their `a` ends into `out`.
+struct CrossingJob<'a, R: Real> {
+    sp: &'a Springs<R>,
+    ids: &'a [u32],
+    x: &'a [Vec3<R>],
+    v: &'a [Vec3<R>],
+    out: &'a mut [Vec3<R>],
+}
+
+impl<R: Real> Job for CrossingJob<'_, R> {
+    type Out = ();
+    #[inline(always)]
+    fn run<S: Simd>(self, s: S) {
+        crossing_block(s, self.sp, self.ids, self.x, self.v, self.out);
+    }
 }
 
 /// Crossing springs per task of [`SpringForces::crossing_forces`].
 const CROSSING_TASK: usize = 2048;
-
-/// The forces of springs `ids` on their `a` ends into `out`, [`LANES`] at a time; under
-/// AVX-512 in f32, sixteen consecutive springs with consecutive ends (a grid's springs across
-/// a chunk boundary) go through the contiguous kernel instead.
-#[inline(always)]
-fn crossing_block<R: Real>(
-    sp: &Springs<R>,
-    ids: &[u32],
-    x: &[Vec3<R>],
-    v: &[Vec3<R>],
-    out: &mut [Vec3<R>],
-    level: Level,
-) {
-    let _ = level;
-    let mut t = 0;
-    while t + LANES <= ids.len() {
-        #[cfg(target_arch = "x86_64")]
-        if level == Level::Avx512
-            && std::any::TypeId::of::<R>() == std::any::TypeId::of::<f32>()
-            && t + 16 <= ids.len()
-        {
-            let s0 = ids[t] as usize;
-            let (a0, b0) = (sp.a[s0] as usize, sp.b[s0] as usize);
-            let run = s0 + 16 <= sp.len()
-                && (1..16).all(|q| {
-                    ids[t + q] as usize == s0 + q
-                        && sp.a[s0 + q] as usize == a0 + q
-                        && sp.b[s0 + q] as usize == b0 + q
-                });
-            if run {
-                let p16 = |p: &[R]| -> [f32; 16] {
-                    let p: &[R; 16] = p.try_into().expect("16 springs");
-                    bytemuck::cast(*p)
-                };
-                let r = s0..s0 + 16;
-                let (xs, vs): (&[R], &[R]) = (bytemuck::cast_slice(x), bytemuck::cast_slice(v));
-                let os: &mut [R] = bytemuck::cast_slice_mut(&mut out[t..t + 16]);
-                // SAFETY: the CPU has AVX-512F (`level`); R is f32; particles a0..a0 + 16 and
-                // b0..b0 + 16 are spring ends, so inside x and v (the model's particles); os
-                // holds 48 components.
-                unsafe {
-                    crate::simd::spring_block16_f32(
-                        xs.as_ptr().cast(),
-                        vs.as_ptr().cast(),
-                        os.as_mut_ptr().cast(),
-                        a0,
-                        b0,
-                        &p16(&sp.stiffness[r.clone()]),
-                        &p16(&sp.rest_length[r.clone()]),
-                        &p16(&sp.damping[r]),
-                    );
-                }
-                t += 16;
-                continue;
-            }
-        }
-        let z = [R::zero(); LANES];
-        let (mut d, mut u) = ([z; 3], [z; 3]);
-        let (mut k, mut l, mut kd) = (z, z, z);
-        for q in 0..LANES {
-            let s = ids[t + q] as usize;
-            let (a, b) = (sp.a[s] as usize, sp.b[s] as usize);
-            let (dd, vv) = ((x[b] - x[a]).to_array(), (v[b] - v[a]).to_array());
-            for e in 0..3 {
-                d[e][q] = dd[e];
-                u[e][q] = vv[e];
-            }
-            (k[q], l[q], kd[q]) = (sp.stiffness[s], sp.rest_length[s], sp.damping[s]);
-        }
-        block_forces(&mut d, &u, &k, &l, &kd);
-        for q in 0..LANES {
-            out[t + q] = Vec3::<R>::new(d[0][q], d[1][q], d[2][q]);
-        }
-        t += LANES;
-    }
-    for t in t..ids.len() {
-        let s = ids[t] as usize;
-        let (a, b) = (sp.a[s] as usize, sp.b[s] as usize);
-        out[t] = force_between(
-            x[a],
-            x[b],
-            v[a],
-            v[b],
-            sp.stiffness[s],
-            sp.rest_length[s],
-            sp.damping[s],
-        );
-    }
-}
-
-/// [`crossing_block`] compiled for AVX2.
-///
-/// # Safety
-/// The CPU must have AVX2.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn crossing_avx2<R: Real>(
-    sp: &Springs<R>,
-    ids: &[u32],
-    x: &[Vec3<R>],
-    v: &[Vec3<R>],
-    out: &mut [Vec3<R>],
-) {
-    crossing_block(sp, ids, x, v, out, Level::Avx2);
-}
-
-/// [`crossing_block`] compiled for AVX-512F.
-///
-/// # Safety
-/// The CPU must have AVX-512F and AVX2.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,avx512f")]
-unsafe fn crossing_avx512<R: Real>(
-    sp: &Springs<R>,
-    ids: &[u32],
-    x: &[Vec3<R>],
-    v: &[Vec3<R>],
-    out: &mut [Vec3<R>],
-) {
-    crossing_block(sp, ids, x, v, out, Level::Avx512);
-}
-
-mod kernels;
-
-use kernels::{LANES, add_crossing, add_internal, block_forces, force_between};
 
 impl<R: Real> Force<R> for SpringForces<R> {
     fn name(&self) -> &str {
@@ -388,17 +234,17 @@ impl<R: Real> Force<R> for SpringForces<R> {
         let cross = &self.crossing;
         parallel::chunks1(f, PLAN_CHUNK, |c, fc| {
             let r = c * PLAN_CHUNK..c * PLAN_CHUNK + fc.len();
-            let (xc, vc) = (&x[r.clone()], &v[r]);
-            #[cfg(target_arch = "x86_64")]
-            match level() {
-                // SAFETY: the CPU has AVX-512F and AVX2 (the level says so).
-                Level::Avx512 => return unsafe { springs_avx512(sp, plan, c, xc, vc, fc, cross) },
-                // SAFETY: the CPU has AVX2 (the level says so).
-                Level::Avx2 => return unsafe { springs_avx2(sp, plan, c, xc, vc, fc, cross) },
-                Level::Portable => {}
-            }
-            add_internal(sp, plan, c, xc, vc, fc, Level::Portable);
-            add_crossing::<R>(plan.crossing_ends(c), cross, fc);
+            let (x, v) = (&x[r.clone()], &v[r]);
+            let f = fc;
+            simd::run(SpringChunk {
+                sp,
+                plan,
+                c,
+                x,
+                v,
+                f,
+                cross,
+            });
         });
     }
 

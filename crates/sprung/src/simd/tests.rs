@@ -1,191 +1,176 @@
-//! Each hand-written kernel against the scalar expression, bit for bit.
+//! Each wide type against scalar IEEE arithmetic, lane by lane and bit for bit, and the
+//! AVX-512 permute tables against what they are for (checked on any CPU).
 
 use super::*;
+use num_traits::{Float, Zero};
 
-/// The portable expression (forces::springs::lane), spring by spring.
-fn reference(x: &[f32], v: &[f32], i: usize, j: usize, k: &[f32; 8]) -> [f32; 24] {
-    let (rest, kd) = (rest(), kd());
-    let mut out = [0.0f32; 24];
-    for q in 0..8 {
-        let (a, b) = (3 * (i + q), 3 * (j + q));
-        let d = [0, 1, 2].map(|e| x[b + e] - x[a + e]);
-        let u = [0, 1, 2].map(|e| v[b + e] - v[a + e]);
-        let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-        let inv = 1.0 / len;
-        let n = d.map(|c| c * inv);
-        let mag = k[q] * (len - rest[q]) + kd[q] * (n[0] * u[0] + n[1] * u[1] + n[2] * u[2]);
-        let fs = if len > f32::MIN_POSITIVE {
-            n.map(|c| c * mag)
-        } else {
-            [0.0; 3]
-        };
-        out[3 * q..3 * q + 3].copy_from_slice(&fs);
-    }
-    out
-}
-
-#[test]
-fn the_avx512_block_matches_the_portable_expression_bit_for_bit() {
-    if !std::arch::is_x86_feature_detected!("avx512f") {
-        return;
-    }
-    let mut s = 0x1234_5678_9abc_def1u64;
-    let mut r = || {
+/// A cheap deterministic generator of awkward values: signed, of many magnitudes, with
+/// zeros of both signs, subnormals and infinities among them.
+fn values(seed: u64, n: usize) -> Vec<f64> {
+    let mut s = seed;
+    let mut r = move || {
         s ^= s << 13;
         s ^= s >> 7;
         s ^= s << 17;
-        ((s >> 40) as f32 / (1u64 << 24) as f32 - 0.5) * 3.0
+        s
     };
-    let n = 60;
-    let k: [f32; 16] = std::array::from_fn(|q| 1.0 + 7.0 * q as f32);
-    let rest: [f32; 16] = std::array::from_fn(|q| 0.05 * q as f32);
-    let kd: [f32; 16] = std::array::from_fn(|q| 0.01 * (q % 5) as f32);
-    for (i, j) in [(0, 16), (0, 1), (5, 3), (20, 40), (7, 7), (30, 2)] {
-        let mut x: Vec<f32> = (0..3 * n).map(|_| r()).collect();
-        let v: Vec<f32> = (0..3 * n).map(|_| r()).collect();
-        x.copy_within(3 * (i + 4)..3 * (i + 5), 3 * (j + 4));
-        let mut got = [f32::NAN; 48];
-        // SAFETY: AVX-512F checked above; i + 16 and j + 16 are at most n; got holds 48.
-        unsafe {
-            spring_block16_f32(
-                x.as_ptr(),
-                v.as_ptr(),
-                got.as_mut_ptr(),
-                i,
-                j,
-                &k,
-                &rest,
-                &kd,
+    (0..n)
+        .map(|i| match i % 11 {
+            3 => 0.0,
+            5 => -0.0,
+            7 => 1e-42,
+            9 if i % 22 == 9 => f64::INFINITY,
+            _ => {
+                let m = (r() >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+                m * 10f64.powi((r() % 9) as i32 - 4)
+            }
+        })
+        .collect()
+}
+
+/// The lanes of `w`, through `store3`.
+fn lanes<W: Wide>(w: W) -> Vec<W::R> {
+    let mut out = vec![W::R::zero(); 3 * W::LANES];
+    W::store3([w, w, w], &mut out);
+    out.iter().step_by(3).copied().collect()
+}
+
+fn same<R: Real>(a: R, b: R) -> bool {
+    (a.is_nan() && b.is_nan()) || bytemuck::bytes_of(&a) == bytemuck::bytes_of(&b)
+}
+
+fn check_wide<W: Wide>(isa: W::Isa, seed: u64) {
+    let n = W::LANES;
+    let s: Vec<W::R> = values(seed, 3 * n).into_iter().map(W::R::lit).collect();
+    // load3 then split3: lane q of component c is s[3q + c]; store3 puts them back.
+    let xyz = W::split3(W::load3(isa, &s));
+    for (c, w) in xyz.iter().enumerate() {
+        let got = lanes(*w);
+        for q in 0..n {
+            assert!(same(got[q], s[3 * q + c]), "component {c} of vector {q}");
+        }
+    }
+    let mut back = vec![W::R::nan(); 3 * n + 1];
+    W::store3(xyz, &mut back);
+    assert!(
+        (0..3 * n).all(|i| same(back[i], s[i])),
+        "store3 ∘ split3 ∘ load3"
+    );
+    assert!(back[3 * n].is_nan(), "store3 writes 3·LANES values only");
+    // Arithmetic, lane by lane, against the scalar operations.
+    let a: Vec<W::R> = values(seed ^ 0x55, n).into_iter().map(W::R::lit).collect();
+    let b: Vec<W::R> = values(seed ^ 0xaa, n).into_iter().map(W::R::lit).collect();
+    let (wa, wb) = (W::load(isa, &a), W::load(isa, &b));
+    let check = |w: W, f: &dyn Fn(W::R, W::R) -> W::R, op: &str| {
+        let got = lanes(w);
+        for q in 0..n {
+            let want = f(a[q], b[q]);
+            assert!(
+                same(got[q], want),
+                "{op} lane {q}: {:?} vs {want:?}",
+                got[q]
             );
         }
-        // The reference, spring by spring, as in the eight-wide test.
-        for q in 0..16 {
-            let (a, b) = (3 * (i + q), 3 * (j + q));
-            let d = [0, 1, 2].map(|e| x[b + e] - x[a + e]);
-            let u = [0, 1, 2].map(|e| v[b + e] - v[a + e]);
-            let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-            let inv = 1.0 / len;
-            let nn = d.map(|c| c * inv);
-            let mag = k[q] * (len - rest[q]) + kd[q] * (nn[0] * u[0] + nn[1] * u[1] + nn[2] * u[2]);
-            let want = if len > f32::MIN_POSITIVE {
-                nn.map(|c| c * mag)
-            } else {
-                [0.0; 3]
-            };
-            for e in 0..3 {
-                assert_eq!(
-                    got[3 * q + e].to_bits(),
-                    want[e].to_bits(),
-                    "block ({i}, {j}) spring {q}"
-                );
+    };
+    check(wa + wb, &|x, y| x + y, "+");
+    check(wa - wb, &|x, y| x - y, "-");
+    check(wa * wb, &|x, y| x * y, "*");
+    check(wa / wb, &|x, y| x / y, "/");
+    check((wa * wa).sqrt(), &|x, _| (x * x).sqrt(), "sqrt");
+    check(
+        wa.or_zero(wa.gt(wb)),
+        &|x, y| if x > y { x } else { W::R::zero() },
+        "select",
+    );
+    check(
+        W::splat(isa, W::R::lit(0.3)),
+        &|_, _| W::R::lit(0.3),
+        "splat",
+    );
+    let nan = W::splat(isa, W::R::nan());
+    check(
+        wa.or_zero(nan.gt(wb)),
+        &|_, _| W::R::zero(),
+        "NaN > b is false",
+    );
+}
+
+#[test]
+fn every_wide_type_does_ieee_arithmetic_lane_by_lane() {
+    for seed in [1, 0x9e37_79b9_7f4a_7c15, 0x2545_f491_4f6c_dd1d] {
+        check_wide::<Lanes<f32, 1>>((), seed);
+        check_wide::<Lanes<f32, 8>>((), seed);
+        check_wide::<Lanes<f64, 8>>((), seed);
+        #[cfg(target_arch = "x86_64")]
+        {
+            if let Some(t) = Avx2::detect() {
+                check_wide::<Avx2F32>(t, seed);
+            }
+            if let Some(t) = Avx512::detect() {
+                check_wide::<Avx512F32>(t, seed);
+                check_wide::<Avx512F64>(t, seed);
             }
         }
     }
 }
 
+/// What `_mm512_permutex2var` does, on plain arrays: lane p takes lane `idx[p] mod L` of `a`
+/// or, where bit log2(L) of `idx[p]` is set, of `b`.
+#[cfg(target_arch = "x86_64")]
+fn permute2<const L: usize>(a: [u32; L], idx: [i64; L], b: [u32; L]) -> [u32; L] {
+    std::array::from_fn(|p| {
+        let i = idx[p] as usize & (2 * L - 1);
+        if i < L { a[i] } else { b[i - L] }
+    })
+}
+
+/// The split and merge tables of the AVX-512 types, applied as the permutes apply them to
+/// the lane numbers of 3·L consecutive components: split gives x, y and z of the L vectors,
+/// merge gives the components back in order.
+#[cfg(target_arch = "x86_64")]
+fn check_tables<const L: usize>(split: [[[i64; L]; 2]; 3], merge: [[[i64; L]; 2]; 3]) {
+    let m: [[u32; L]; 3] = std::array::from_fn(|r| std::array::from_fn(|p| (r * L + p) as u32));
+    let xyz: [[u32; L]; 3] = std::array::from_fn(|c| {
+        let t = permute2(m[0], split[c][0], m[1]);
+        permute2(t, split[c][1], m[2])
+    });
+    for (c, comp) in xyz.iter().enumerate() {
+        for (q, &g) in comp.iter().enumerate() {
+            assert_eq!(g as usize, 3 * q + c, "split: component {c} of vector {q}");
+        }
+    }
+    for (k, mk) in merge.iter().enumerate() {
+        let t = permute2(xyz[0], mk[0], xyz[1]);
+        assert_eq!(permute2(t, mk[1], xyz[2]), m[k], "merge: register {k}");
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
 #[test]
-fn the_avx512_f64_block_matches_the_portable_expression_bit_for_bit() {
-    if !std::arch::is_x86_feature_detected!("avx512f") {
-        return;
-    }
-    let mut s = 0x0bad_5eed_1234_9876u64;
-    let mut r = || {
-        s ^= s << 13;
-        s ^= s >> 7;
-        s ^= s << 17;
-        ((s >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 3.0
-    };
-    let n = 40;
-    let k: [f64; 8] = std::array::from_fn(|q| 1.0 + 7.0 * q as f64);
-    let rest: [f64; 8] = std::array::from_fn(|q| 0.05 * q as f64);
-    let kd: [f64; 8] = std::array::from_fn(|q| 0.01 * (q % 5) as f64);
-    for (i, j) in [(0, 8), (0, 1), (5, 3), (20, 30), (7, 7), (30, 2)] {
-        let mut x: Vec<f64> = (0..3 * n).map(|_| r()).collect();
-        let v: Vec<f64> = (0..3 * n).map(|_| r()).collect();
-        x.copy_within(3 * (i + 4)..3 * (i + 5), 3 * (j + 4));
-        let mut got = [f64::NAN; 24];
-        // SAFETY: AVX-512F checked above; i + 8 and j + 8 are at most n; got holds 24.
-        unsafe {
-            spring_block8_f64(
-                x.as_ptr(),
-                v.as_ptr(),
-                got.as_mut_ptr(),
-                i,
-                j,
-                &k,
-                &rest,
-                &kd,
-            );
-        }
-        for q in 0..8 {
-            let (a, b) = (3 * (i + q), 3 * (j + q));
-            let d = [0, 1, 2].map(|e| x[b + e] - x[a + e]);
-            let u = [0, 1, 2].map(|e| v[b + e] - v[a + e]);
-            let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-            let inv = 1.0 / len;
-            let nn = d.map(|c| c * inv);
-            let mag = k[q] * (len - rest[q]) + kd[q] * (nn[0] * u[0] + nn[1] * u[1] + nn[2] * u[2]);
-            let want = if len > f64::MIN_POSITIVE {
-                nn.map(|c| c * mag)
-            } else {
-                [0.0; 3]
-            };
-            for e in 0..3 {
-                assert_eq!(
-                    got[3 * q + e].to_bits(),
-                    want[e].to_bits(),
-                    "block ({i}, {j}) spring {q}"
-                );
-            }
-        }
-    }
-}
-
-fn rest() -> [f32; 8] {
-    [0.1, 0.2, 0.05, 1.0, 0.0, 0.3, 0.01, 2.0]
-}
-
-fn kd() -> [f32; 8] {
-    [0.0, 0.01, 0.5, 0.0, 3.0, 0.02, 0.1, 1.0]
+fn the_avx512_permute_tables_split_and_merge_xyz() {
+    check_tables::<16>(x86::split_indices::<16>(), x86::merge_indices::<16>());
+    check_tables::<8>(x86::split_indices::<8>(), x86::merge_indices::<8>());
 }
 
 #[test]
-fn the_avx2_block_matches_the_portable_expression_bit_for_bit() {
-    if !std::arch::is_x86_feature_detected!("avx2") {
-        return;
-    }
-    // A cheap deterministic generator of awkward values.
-    let mut s = 0x9e37_79b9_7f4a_7c15u64;
-    let mut r = || {
-        s ^= s << 13;
-        s ^= s >> 7;
-        s ^= s << 17;
-        ((s >> 40) as f32 / (1u64 << 24) as f32 - 0.5) * 3.0
-    };
-    let n = 40;
-    let k = [50.0, 20.0, 5.0, 1e4, 0.5, 7.0, 1e-3, 100.0];
-    for (i, j) in [(0, 8), (0, 1), (3, 2), (10, 30), (5, 5), (20, 12)] {
-        let mut x: Vec<f32> = (0..3 * n).map(|_| r()).collect();
-        let v: Vec<f32> = (0..3 * n).map(|_| r()).collect();
-        // Coincident ends (i == j, and one more pair) must give zero, never NaN.
-        x.copy_within(3 * (i + 2)..3 * (i + 3), 3 * (j + 2));
-        let want = reference(&x, &v, i, j, &k);
-        let mut got = [f32::NAN; 24];
-        // SAFETY: AVX2 checked above; i + 8 and j + 8 are at most n; got holds 24.
-        unsafe {
-            spring_block_f32(
-                x.as_ptr(),
-                v.as_ptr(),
-                got.as_mut_ptr(),
-                i,
-                j,
-                &k,
-                &rest(),
-                &kd(),
-            );
+fn run_at_a_level_runs_the_job_there() {
+    struct Width;
+    impl Job for Width {
+        type Out = (usize, usize);
+        fn run<S: Simd>(self, _: S) -> (usize, usize) {
+            (<S::F32 as Wide>::LANES, <S::F64 as Wide>::LANES)
         }
-        let bits = |a: &[f32]| a.iter().map(|c| c.to_bits()).collect::<Vec<_>>();
-        assert_eq!(bits(&got), bits(&want), "block ({i}, {j})");
-        assert!(got.iter().all(|c| c.is_finite()));
     }
+    assert_eq!(run_at(Level::Portable, Width), (8, 8));
+    #[cfg(target_arch = "x86_64")]
+    {
+        if Level::available() >= Level::Avx2 {
+            assert_eq!(run_at(Level::Avx2, Width), (8, 8));
+        }
+        if Level::available() >= Level::Avx512 {
+            assert_eq!(run_at(Level::Avx512, Width), (16, 8));
+        }
+    }
+    assert!(level() <= Level::available());
+    assert_eq!(simd_level_name(), level().name());
 }

@@ -1,32 +1,44 @@
-//! The sums inside one chunk: segments from contiguous loads, gathered springs, the
-//! crossing springs' share, and the one spring expression they all follow.
+//! The sums inside one chunk (segments from contiguous loads, gathered springs, the crossing
+//! springs' share) and the one spring expression they all follow, [`spring_force`].
 
 use crate::model::Springs;
-use crate::real::{Real, Vec3, Vector3};
-use crate::simd::Level;
+use crate::real::{Precision, Real, Vec3, Vector3};
+use crate::simd::{Lanes, Simd, Wide};
 use crate::spring_plan::{PlanItem, SpringPlan};
 
-/// Springs whose forces are computed together, as arrays the compiler vectorises.
+/// Springs whose ends are gathered and whose forces are computed together.
 pub(super) const LANES: usize = 8;
 
-/// Force on the `a` end of a spring whose ends are `d` = x_b − x_a apart and separate at
-/// `dv` = v_b − v_a (physics.md §4); zero when the ends coincide (never a NaN). Every spring
-/// force in sprung is this expression, lane by lane, so the bits do not depend on which
-/// loop computed it.
+/// Force on the `a` ends of [`Wide::LANES`] springs whose ends are `d` = x_b − x_a apart and
+/// separate at `u` = v_b − v_a (x, y, z; physics.md §4); zero where the ends coincide (never
+/// a NaN). Every spring force in sprung is this expression, at one width or another, so the
+/// bits do not depend on which loop, or which SIMD level, computed it.
 #[inline(always)]
-pub(super) fn lane<R: Real>(d: [R; 3], dv: [R; 3], k: R, rest: R, kd: R) -> [R; 3] {
+pub(super) fn spring_force<W: Wide>(
+    isa: W::Isa,
+    d: [W; 3],
+    u: [W; 3],
+    k: W,
+    rest: W,
+    kd: W,
+) -> [W; 3] {
     let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-    let inv = R::one() / len;
-    let u = [d[0] * inv, d[1] * inv, d[2] * inv];
-    let mag = k * (len - rest) + kd * (u[0] * dv[0] + u[1] * dv[1] + u[2] * dv[2]);
-    if len > R::min_positive_value() {
-        [u[0] * mag, u[1] * mag, u[2] * mag]
-    } else {
-        [R::zero(); 3]
-    }
+    let inv = W::splat(isa, <W::R as num_traits::One>::one()) / len;
+    let n = [d[0] * inv, d[1] * inv, d[2] * inv];
+    let mag = k * (len - rest) + kd * (n[0] * u[0] + n[1] * u[1] + n[2] * u[2]);
+    let ok = len.gt(W::splat(
+        isa,
+        <W::R as num_traits::Float>::min_positive_value(),
+    ));
+    [
+        (n[0] * mag).or_zero(ok),
+        (n[1] * mag).or_zero(ok),
+        (n[2] * mag).or_zero(ok),
+    ]
 }
 
-/// Force of a spring on its `a` end, from its ends' positions and velocities.
+/// Force of a spring on its `a` end, from its ends' positions and velocities: [`spring_force`]
+/// one lane wide.
 #[inline(always)]
 pub(super) fn force_between<R: Real>(
     xa: Vec3<R>,
@@ -37,66 +49,31 @@ pub(super) fn force_between<R: Real>(
     rest: R,
     kd: R,
 ) -> Vec3<R> {
+    let one = |c: R| Lanes([c]);
     let (d, dv) = ((xb - xa).to_array(), (vb - va).to_array());
-    let f = lane(d, dv, k, rest, kd);
-    Vec3::<R>::new(f[0], f[1], f[2])
-}
-
-/// The force of [`LANES`] springs on their `a` ends, from their ends' separations `d` and
-/// separation speeds `u` (component arrays); the result replaces `d`. The expression of
-/// [`lane`], one stage at a time over the arrays, so that the compiler vectorises it.
-#[inline(always)]
-pub(super) fn block_forces<R: Real>(
-    d: &mut [[R; LANES]; 3],
-    u: &[[R; LANES]; 3],
-    k: &[R; LANES],
-    rest: &[R; LANES],
-    kd: &[R; LANES],
-) {
-    let z = [R::zero(); LANES];
-    let mut len = z;
-    for q in 0..LANES {
-        len[q] = (d[0][q] * d[0][q] + d[1][q] * d[1][q] + d[2][q] * d[2][q]).sqrt();
-    }
-    let mut inv = z;
-    for q in 0..LANES {
-        inv[q] = R::one() / len[q];
-    }
-    for dc in d.iter_mut() {
-        for q in 0..LANES {
-            dc[q] *= inv[q];
-        }
-    }
-    let mut mag = z;
-    for q in 0..LANES {
-        mag[q] = k[q] * (len[q] - rest[q])
-            + kd[q] * (d[0][q] * u[0][q] + d[1][q] * u[1][q] + d[2][q] * u[2][q]);
-    }
-    for dc in d.iter_mut() {
-        for q in 0..LANES {
-            let ok = len[q] > R::min_positive_value();
-            dc[q] = if ok { dc[q] * mag[q] } else { R::zero() };
-        }
-    }
+    let f = spring_force((), d.map(one), dv.map(one), one(k), one(rest), one(kd));
+    Vec3::<R>::new(f[0].0[0], f[1].0[0], f[2].0[0])
 }
 
 /// Springs of a segment whose forces are computed before they are added to their ends.
 const SEGMENT_BATCH: usize = 256;
 
 /// Adds the forces of chunk `c`'s internal springs to `f`, item by item in the plan's order;
-/// `x`, `v` and `f` are the chunk's slices. `level`: what the CPU has and this code is
-/// compiled for ([`simd::level`](crate::simd::level)).
+/// `x`, `v` and `f` are the chunk's slices; `s`: the SIMD level.
 #[inline(always)]
-pub(super) fn add_internal<R: Real>(
+#[allow(clippy::too_many_arguments)]
+pub(super) fn add_internal<S: Simd, R: Real>(
+    s: S,
     sp: &Springs<R>,
     plan: &SpringPlan,
     c: usize,
     x: &[Vec3<R>],
     v: &[Vec3<R>],
     f: &mut [Vec3<R>],
-    level: Level,
 ) {
     let len = plan.chunk_len(c);
+    // The invariant that makes the gathered springs' unchecked reads sound: the plan's local
+    // ends of chunk c are below its length (see add_gathered), which is these slices' length.
     assert!(
         x.len() == len && v.len() == len && f.len() == len,
         "chunk slices"
@@ -114,7 +91,7 @@ pub(super) fn add_internal<R: Real>(
             } => {
                 let r = first as usize..(first + len) as usize;
                 let seg = (r, a.into(), b.into(), uniform);
-                add_segment(sp, seg, x, v, f, &mut buf, level);
+                add_segment(s, sp, seg, x, v, f, &mut buf);
             }
             PlanItem::Gather { first, len } => {
                 let (ij, rest) = ends.split_at(len as usize);
@@ -127,23 +104,20 @@ pub(super) fn add_internal<R: Real>(
 
 /// Adds the forces of springs `springs`, spring `springs.start + q` joining particles
 /// `a + q` and `b + q` of the chunk. [`SEGMENT_BATCH`] springs at a time: their forces are
-/// computed into `buf` ([`LANES`] at a time, from contiguous loads; in f32 under AVX2 through
-/// [`simd::spring_block_f32`](crate::simd), which gives the same bits), then added to the
-/// `a` ends and subtracted from the `b` ends, each as one contiguous pass. (Adding each
-/// block at once would read ends that the block before has just written, when `b` is close
-/// to `a`, and wait on it.) `uniform`: every spring has the first one's stiffness and damping.
+/// computed into `buf` ([`contiguous`]), then added to the `a` ends and subtracted from the
+/// `b` ends, each as one contiguous pass. (Adding each block at once would read ends that the
+/// block before has just written, when `b` is close to `a`, and wait on it.) `uniform`:
+/// every spring has the first one's stiffness and damping.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn add_segment<R: Real>(
+fn add_segment<S: Simd, R: Real>(
+    s: S,
     sp: &Springs<R>,
     (springs, a, b, uniform): (std::ops::Range<usize>, usize, usize, bool),
     x: &[Vec3<R>],
     v: &[Vec3<R>],
     f: &mut [Vec3<R>],
     buf: &mut [R; 3 * SEGMENT_BATCH],
-    level: Level,
 ) {
-    let _ = level;
     // A uniform segment's stiffness and damping, repeated: read once from the model, so
     // that only the rest lengths stream in per spring.
     let (mut ku, mut du) = ([R::zero(); SEGMENT_BATCH], [R::zero(); SEGMENT_BATCH]);
@@ -151,7 +125,6 @@ fn add_segment<R: Real>(
         ku.fill(sp.stiffness[springs.start]);
         du.fill(sp.damping[springs.start]);
     }
-    let f32s = std::any::TypeId::of::<R>() == std::any::TypeId::of::<f32>();
     let n = springs.len();
     assert!(
         a + n <= x.len() && b + n <= x.len(),
@@ -169,37 +142,7 @@ fn add_segment<R: Real>(
             (&sp.stiffness[r.clone()], &sp.damping[r])
         };
         let (ia, ib) = (a + s0, b + s0);
-        let ends = (xs, vs, ia, ib);
-        // Blocks of sixteen (AVX-512, f32), then eight; a last partial block is computed
-        // ending at m, again over springs already done, which gives them the same values.
-        let mut q = 0;
-        #[cfg(target_arch = "x86_64")]
-        if level == Level::Avx512 && f32s && m >= 16 {
-            while q + 16 <= m {
-                block16(ends, (k, l, kd), q, buf);
-                q += 16;
-            }
-            if q < m {
-                block16(ends, (k, l, kd), m - 16, buf);
-                q = m;
-            }
-        }
-        if m >= LANES {
-            while q + LANES <= m {
-                block8(ends, (k, l, kd), q, buf, level);
-                q += LANES;
-            }
-            if q < m {
-                block8(ends, (k, l, kd), m - LANES, buf, level);
-                q = m;
-            }
-        }
-        for q in q..m {
-            let (pa, pb) = (3 * (ia + q), 3 * (ib + q));
-            let d = [0, 1, 2].map(|e| xs[pb + e] - xs[pa + e]);
-            let u = [0, 1, 2].map(|e| vs[pb + e] - vs[pa + e]);
-            buf[3 * q..3 * q + 3].copy_from_slice(&lane(d, u, k[q], l[q], kd[q]));
-        }
+        contiguous(s, (xs, vs, ia, ib), (k, l, kd), &mut buf[..3 * m]);
         let fs: &mut [R] = bytemuck::cast_slice_mut(f);
         for (fc, &bc) in fs[3 * ia..3 * (ia + m)].iter_mut().zip(&buf[..3 * m]) {
             *fc += bc;
@@ -211,137 +154,133 @@ fn add_segment<R: Real>(
     }
 }
 
-/// A segment batch's particle components and ends: `(x, v, a, b)`, spring q of the batch
-/// joining particles `a + q` and `b + q`.
-type SegEnds<'a, R> = (&'a [R], &'a [R], usize, usize);
+/// Particle components and the first ends of a run of springs: `(x, v, a, b)`, spring q of
+/// the run joining particles `a + q` and `b + q`.
+pub(super) type SegEnds<'a, R> = (&'a [R], &'a [R], usize, usize);
 
-/// A segment batch's stiffness, rest length and damping.
-type SegParams<'a, R> = (&'a [R], &'a [R], &'a [R]);
+/// A run's stiffness, rest length and damping, one per spring.
+pub(super) type SegParams<'a, R> = (&'a [R], &'a [R], &'a [R]);
 
-/// The forces of batch springs `q..q + 16` into `buf[3q..]`, through the AVX-512 kernel.
-/// Only called with R = f32 at [`Level::Avx512`].
-#[cfg(target_arch = "x86_64")]
+/// The forces of a run of `k.len()` springs with consecutive ends on their `a` ends, into
+/// `out[3q..3q + 3]`, from contiguous loads: in blocks of the level's widest type for the
+/// precision, then of eight, then one by one.
 #[inline(always)]
-pub(super) fn block16<R: Real>(
+pub(super) fn contiguous<S: Simd, R: Real>(
+    s: S,
     (xs, vs, ia, ib): SegEnds<R>,
     (k, l, kd): SegParams<R>,
-    q: usize,
-    buf: &mut [R; 3 * SEGMENT_BATCH],
+    out: &mut [R],
 ) {
-    assert!(
-        q + 16 <= k.len() && q + 16 <= SEGMENT_BATCH,
-        "block inside the batch"
-    );
-    assert!(3 * (ia.max(ib) + q + 16) <= xs.len() && xs.len() == vs.len());
-    let as32 = |p: &[R]| -> [f32; 16] {
-        let p: &[R; 16] = p.try_into().expect("16 springs");
-        bytemuck::cast(*p)
-    };
-    // SAFETY: the caller runs at Level::Avx512 (the CPU has AVX-512F) with R = f32, so the
-    // slices hold f32 components; particles ia + q..ia + q + 16 and ib + q..ib + q + 16 are
-    // inside x and v, and buf holds 3(q + 16) components (both asserted above).
-    unsafe {
-        crate::simd::spring_block16_f32(
-            xs.as_ptr().cast(),
-            vs.as_ptr().cast(),
-            buf.as_mut_ptr().add(3 * q).cast(),
-            ia + q,
-            ib + q,
-            &as32(&k[q..q + 16]),
-            &as32(&l[q..q + 16]),
-            &as32(&kd[q..q + 16]),
-        );
+    match R::PRECISION {
+        Precision::F32 => {
+            let c = bytemuck::cast_slice::<R, f32>;
+            contiguous_in::<S::F32, S::F32x8>(
+                s.f32(),
+                s.f32x8(),
+                (c(xs), c(vs), ia, ib),
+                (c(k), c(l), c(kd)),
+                bytemuck::cast_slice_mut(out),
+            );
+        }
+        Precision::F64 => {
+            let c = bytemuck::cast_slice::<R, f64>;
+            contiguous_in::<S::F64, S::F64>(
+                s.f64(),
+                s.f64(),
+                (c(xs), c(vs), ia, ib),
+                (c(k), c(l), c(kd)),
+                bytemuck::cast_slice_mut(out),
+            );
+        }
     }
 }
 
-/// The forces of batch springs `q..q + LANES` into `buf[3q..]`: the AVX-512 kernel in f64
-/// at [`Level::Avx512`], the AVX2 kernel in f32 at [`Level::Avx2`] and above (f32 at AVX-512
-/// takes blocks of sixteen first), else the portable arrays.
+/// [`contiguous`] with its types: blocks of `W`, then of `W8`, then of one lane. A last
+/// partial block is computed ending at the run's end, again over springs already done,
+/// which gives them the same values.
 #[inline(always)]
-pub(super) fn block8<R: Real>(
-    (xs, vs, ia, ib): SegEnds<R>,
-    (k, l, kd): SegParams<R>,
-    q: usize,
-    buf: &mut [R; 3 * SEGMENT_BATCH],
-    level: Level,
+fn contiguous_in<W: Wide, W8: Wide<R = W::R>>(
+    w: W::Isa,
+    w8: W8::Isa,
+    ends: SegEnds<W::R>,
+    p: SegParams<W::R>,
+    out: &mut [W::R],
 ) {
-    let _ = level;
-    let kk: &[R; LANES] = k[q..q + LANES].try_into().expect("LANES springs");
-    let ll: &[R; LANES] = l[q..q + LANES].try_into().expect("LANES springs");
-    let dd: &[R; LANES] = kd[q..q + LANES].try_into().expect("LANES springs");
-    #[cfg(target_arch = "x86_64")]
-    if level == Level::Avx512 && std::any::TypeId::of::<R>() == std::any::TypeId::of::<f64>() {
-        assert!(q + LANES <= SEGMENT_BATCH, "block inside the batch");
-        assert!(3 * (ia.max(ib) + q + LANES) <= xs.len() && xs.len() == vs.len());
-        let as64 = |p: &[R; LANES]| -> [f64; LANES] { bytemuck::cast(*p) };
-        // SAFETY: the CPU has AVX-512F (`level`); R is f64, so the slices hold f64
-        // components; particles ia + q..ia + q + LANES and ib + q..ib + q + LANES are inside x
-        // and v, and buf holds 3(q + LANES) components (both asserted above).
-        unsafe {
-            crate::simd::spring_block8_f64(
-                xs.as_ptr().cast(),
-                vs.as_ptr().cast(),
-                buf.as_mut_ptr().add(3 * q).cast(),
-                ia + q,
-                ib + q,
-                &as64(kk),
-                &as64(ll),
-                &as64(dd),
-            );
-        }
+    let m = p.0.len();
+    let mut q = 0;
+    blocks::<W>(w, ends, p, m, &mut q, out);
+    blocks::<W8>(w8, ends, p, m, &mut q, out);
+    blocks::<Lanes<W::R, 1>>((), ends, p, m, &mut q, out);
+}
+
+/// Springs `*q..m` of a run in blocks of `W` (none when the run is shorter than a block).
+#[inline(always)]
+fn blocks<W: Wide>(
+    isa: W::Isa,
+    ends: SegEnds<W::R>,
+    p: SegParams<W::R>,
+    m: usize,
+    q: &mut usize,
+    out: &mut [W::R],
+) {
+    let n = W::LANES;
+    if m < n || *q >= m {
         return;
     }
-    #[cfg(target_arch = "x86_64")]
-    if level >= Level::Avx2 && std::any::TypeId::of::<R>() == std::any::TypeId::of::<f32>() {
-        assert!(q + LANES <= SEGMENT_BATCH, "block inside the batch");
-        assert!(3 * (ia.max(ib) + q + LANES) <= xs.len() && xs.len() == vs.len());
-        let as32 = |p: &[R; LANES]| -> [f32; LANES] { bytemuck::cast(*p) };
-        // SAFETY: the CPU has AVX2 (`level`); R is f32, so the slices hold f32 components;
-        // particles ia + q..ia + q + LANES and ib + q..ib + q + LANES are inside x and v, and
-        // buf holds 3(q + LANES) components (both asserted above).
-        unsafe {
-            crate::simd::spring_block_f32(
-                xs.as_ptr().cast(),
-                vs.as_ptr().cast(),
-                buf.as_mut_ptr().add(3 * q).cast(),
-                ia + q,
-                ib + q,
-                &as32(kk),
-                &as32(ll),
-                &as32(dd),
-            );
-        }
-        return;
+    while *q + n <= m {
+        block::<W>(isa, ends, p, *q, out);
+        *q += n;
     }
-    let comps = |s: &[R], p: usize| -> [R; 3 * LANES] {
-        s[3 * p..3 * (p + LANES)]
-            .try_into()
-            .expect("LANES particles")
-    };
-    let (xa, xb, va, vb) = (
-        comps(xs, ia + q),
-        comps(xs, ib + q),
-        comps(vs, ia + q),
-        comps(vs, ib + q),
-    );
+    if *q < m {
+        block::<W>(isa, ends, p, m - n, out);
+        *q = m;
+    }
+}
+
+/// The forces of run springs `q..q + W::LANES` into `out[3q..]`.
+#[inline(always)]
+pub(super) fn block<W: Wide>(
+    isa: W::Isa,
+    (xs, vs, ia, ib): SegEnds<W::R>,
+    (k, l, kd): SegParams<W::R>,
+    q: usize,
+    out: &mut [W::R],
+) {
+    let (pa, pb) = (3 * (ia + q), 3 * (ib + q));
+    let sub = |a: [W; 3], b: [W; 3]| [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+    // Subtracted before the split: both ends are in the same layout.
+    let d = W::split3(sub(W::load3(isa, &xs[pa..]), W::load3(isa, &xs[pb..])));
+    let u = W::split3(sub(W::load3(isa, &vs[pa..]), W::load3(isa, &vs[pb..])));
+    let p = |s: &[W::R]| W::load(isa, &s[q..]);
+    let f = spring_force(isa, d, u, p(k), p(l), p(kd));
+    W::store3(f, &mut out[3 * q..]);
+}
+
+/// The forces of [`LANES`] springs from their ends' positions and velocities (gathered) and
+/// parameters.
+#[inline(always)]
+pub(super) fn gathered<R: Real>(
+    xv: [[Vec3<R>; LANES]; 4],
+    k: [R; LANES],
+    l: [R; LANES],
+    kd: [R; LANES],
+) -> [Vec3<R>; LANES] {
     let z = [R::zero(); LANES];
-    let (mut d, mut u) = ([z; 3], [z; 3]);
-    for p in 0..LANES {
+    let (mut d, mut u) = ([Lanes(z); 3], [Lanes(z); 3]);
+    let [xa, xb, va, vb] = xv;
+    for q in 0..LANES {
+        let (dd, vv) = ((xb[q] - xa[q]).to_array(), (vb[q] - va[q]).to_array());
         for e in 0..3 {
-            d[e][p] = xb[3 * p + e] - xa[3 * p + e];
-            u[e][p] = vb[3 * p + e] - va[3 * p + e];
+            d[e].0[q] = dd[e];
+            u[e].0[q] = vv[e];
         }
     }
-    block_forces(&mut d, &u, kk, ll, dd);
-    for p in 0..LANES {
-        for e in 0..3 {
-            buf[3 * (q + p) + e] = d[e][p];
-        }
-    }
+    let f = spring_force((), d, u, Lanes(k), Lanes(l), Lanes(kd));
+    std::array::from_fn(|q| Vec3::<R>::new(f[0].0[q], f[1].0[q], f[2].0[q]))
 }
 
 /// Adds the forces of springs `first..first + ends.len()`, whose ends within the chunk are
-/// `ends`. [`LANES`] at a time: gather their ends, compute the forces as arrays, then add
+/// `ends`. [`LANES`] at a time: gather their ends, compute the forces together, then add
 /// them in spring order.
 #[inline(always)]
 pub(super) fn add_gathered<R: Real>(
@@ -360,30 +299,24 @@ pub(super) fn add_gathered<R: Real>(
         &sp.damping[r],
     );
     assert!(x.len() == f.len() && v.len() == f.len(), "chunk slices");
-    // SAFETY: every local index of the plan is below the chunk's length (SpringPlan::build
-    // takes them from ends inside the chunk), which is the length of x, v and f (asserted by
-    // the caller, add_internal, and above).
+    // SAFETY: every local end of the plan's chunk is below the chunk's length, which is the
+    // length of x, v and f (asserted by the caller, add_internal, and above). The plan
+    // enforces it when built: SpringPlan::build refuses (panics on) a spring end at or past
+    // the particle count, and takes each local end from an end inside the chunk (i − chunk
+    // start, with i < particles). Model::from_parts and World::new check the ends first and
+    // return an error instead.
     let at = |s: &[Vec3<R>], i: u16| unsafe { *s.get_unchecked(i as usize) };
     let mut t = 0;
     while t + LANES <= n {
-        let z = [R::zero(); LANES];
-        let (mut d, mut u) = ([z; 3], [z; 3]);
         let blk: &[[u16; 2]; LANES] = ij[t..t + LANES].try_into().expect("LANES ends");
-        for q in 0..LANES {
-            let [i, j] = blk[q];
-            let (dd, vv) = (
-                (at(x, j) - at(x, i)).to_array(),
-                (at(v, j) - at(v, i)).to_array(),
-            );
-            for e in 0..3 {
-                d[e][q] = dd[e];
-                u[e][q] = vv[e];
-            }
-        }
-        let kk: &[R; LANES] = k[t..t + LANES].try_into().expect("LANES springs");
-        let ll: &[R; LANES] = l[t..t + LANES].try_into().expect("LANES springs");
-        let dd: &[R; LANES] = kd[t..t + LANES].try_into().expect("LANES springs");
-        block_forces(&mut d, &u, kk, ll, dd);
+        let end = |s: &[Vec3<R>], e: usize| std::array::from_fn(|q| at(s, blk[q][e]));
+        let p = |s: &[R]| -> [R; LANES] { s[t..t + LANES].try_into().expect("LANES springs") };
+        let fs = gathered(
+            [end(x, 0), end(x, 1), end(v, 0), end(v, 1)],
+            p(k),
+            p(l),
+            p(kd),
+        );
         // Springs of one `a` end come in a row (builders that emit springs by particle):
         // their forces on it are summed in a register and added to f once, which keeps the
         // adds to f from waiting on each other. The order is fixed by the plan alone.
@@ -391,17 +324,16 @@ pub(super) fn add_gathered<R: Real>(
         let mut sum = Vec3::<R>::ZERO;
         for q in 0..LANES {
             let [i, j] = blk[q];
-            let fs = Vec3::<R>::new(d[0][q], d[1][q], d[2][q]);
             if i != cur {
                 // SAFETY: as for `at`.
                 unsafe { *f.get_unchecked_mut(cur as usize) += sum };
                 cur = i;
-                sum = fs;
+                sum = fs[q];
             } else {
-                sum += fs;
+                sum += fs[q];
             }
             // SAFETY: as for `at`.
-            unsafe { *f.get_unchecked_mut(j as usize) -= fs };
+            unsafe { *f.get_unchecked_mut(j as usize) -= fs[q] };
         }
         // SAFETY: as for `at`.
         unsafe { *f.get_unchecked_mut(cur as usize) += sum };
@@ -427,6 +359,77 @@ pub(super) fn add_crossing<R: Real>(ends: &[[u32; 2]], cross: &[Vec3<R>], f: &mu
             f[p as usize] += fs;
         } else {
             f[p as usize] -= fs;
+        }
+    }
+}
+
+/// The shortest run of crossing springs (consecutive, with consecutive ends) computed from
+/// contiguous loads rather than gathered.
+const CROSSING_RUN: usize = 8;
+
+/// The forces of springs `ids` on their `a` ends into `out`: runs of at least
+/// [`CROSSING_RUN`] consecutive springs with consecutive ends (a grid's springs across a
+/// chunk boundary) from contiguous loads ([`contiguous`]), the others gathered [`LANES`] at a
+/// time, then one by one.
+#[inline(always)]
+pub(super) fn crossing_block<S: Simd, R: Real>(
+    s: S,
+    sp: &Springs<R>,
+    ids: &[u32],
+    x: &[Vec3<R>],
+    v: &[Vec3<R>],
+    out: &mut [Vec3<R>],
+) {
+    let (xs, vs): (&[R], &[R]) = (bytemuck::cast_slice(x), bytemuck::cast_slice(v));
+    let mut t = 0;
+    while t < ids.len() {
+        let s0 = ids[t] as usize;
+        let (a0, b0) = (sp.a[s0], sp.b[s0]);
+        let mut n = 1;
+        while t + n < ids.len()
+            && ids[t + n] as usize == s0 + n
+            && sp.a[s0 + n] == a0.wrapping_add(n as u32)
+            && sp.b[s0 + n] == b0.wrapping_add(n as u32)
+        {
+            n += 1;
+        }
+        if n >= CROSSING_RUN {
+            let r = s0..s0 + n;
+            let p = (
+                &sp.stiffness[r.clone()],
+                &sp.rest_length[r.clone()],
+                &sp.damping[r],
+            );
+            let ends = (xs, vs, a0 as usize, b0 as usize);
+            contiguous(s, ends, p, bytemuck::cast_slice_mut(&mut out[t..t + n]));
+            t += n;
+            continue;
+        }
+        let ends = |q: usize| {
+            let s = ids[t + q] as usize;
+            (s, sp.a[s] as usize, sp.b[s] as usize)
+        };
+        if t + LANES <= ids.len() {
+            let g = |arr: &[Vec3<R>], e: usize| {
+                std::array::from_fn(|q| {
+                    let (_, a, b) = ends(q);
+                    arr[if e == 0 { a } else { b }]
+                })
+            };
+            let p = |arr: &[R]| std::array::from_fn(|q| arr[ends(q).0]);
+            let fs = gathered(
+                [g(x, 0), g(x, 1), g(v, 0), g(v, 1)],
+                p(&sp.stiffness),
+                p(&sp.rest_length),
+                p(&sp.damping),
+            );
+            out[t..t + LANES].copy_from_slice(&fs);
+            t += LANES;
+        } else {
+            let (s, a, b) = ends(0);
+            let (k, l, kd) = (sp.stiffness[s], sp.rest_length[s], sp.damping[s]);
+            out[t] = force_between(x[a], x[b], v[a], v[b], k, l, kd);
+            t += 1;
         }
     }
 }

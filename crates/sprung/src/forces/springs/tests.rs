@@ -4,7 +4,10 @@ use super::*;
 use crate::builder::{ClothDesc, ModelBuilder};
 use crate::model::SpringParams;
 use crate::real::vec3;
+use crate::simd::{Lanes, Level, Wide};
 use crate::spring_plan::PlanItem;
+use kernels::{SegEnds, block, force_between};
+use num_traits::Float;
 
 /// A cloth over two chunks (segments and crossing springs) plus springs that no grid
 /// emits (gathered), its particles moved off the grid and set moving.
@@ -55,24 +58,28 @@ fn jostled<R: Real>() -> (Model<R>, Vec<Vec3<R>>, Vec<Vec3<R>>) {
 fn sum<R: Real>(model: &Model<R>, x: &[Vec3<R>], v: &[Vec3<R>], at: Level) -> Vec<Vec3<R>> {
     let mut sf = SpringForces::<R>::new();
     let plan = model.spring_plan();
-    sf.crossing_forces(plan, &model.springs, x, v);
+    let sp = &model.springs;
+    // The crossing springs at this level too (the list is split as crossing_forces splits it).
+    let list = plan.crossing();
+    sf.crossing.resize(list.len(), Vec3::<R>::ZERO);
+    for (c, out) in sf.crossing.chunks_mut(CROSSING_TASK).enumerate() {
+        let ids = &list[c * CROSSING_TASK..c * CROSSING_TASK + out.len()];
+        simd::run_at(at, CrossingJob { sp, ids, x, v, out });
+    }
     let mut f = vec![Vec3::<R>::ZERO; x.len()];
     for (c, fc) in f.chunks_mut(PLAN_CHUNK).enumerate() {
         let r = c * PLAN_CHUNK..c * PLAN_CHUNK + fc.len();
         let (xc, vc) = (&x[r.clone()], &v[r]);
-        let sp = &model.springs;
-        match at {
-            #[cfg(target_arch = "x86_64")]
-            // SAFETY: only asked for when the CPU has it.
-            Level::Avx512 => unsafe { springs_avx512(sp, plan, c, xc, vc, fc, &sf.crossing) },
-            #[cfg(target_arch = "x86_64")]
-            // SAFETY: only asked for when the CPU has it.
-            Level::Avx2 => unsafe { springs_avx2(sp, plan, c, xc, vc, fc, &sf.crossing) },
-            _ => {
-                add_internal(sp, plan, c, xc, vc, fc, Level::Portable);
-                add_crossing::<R>(plan.crossing_ends(c), &sf.crossing, fc);
-            }
-        }
+        let job = SpringChunk {
+            sp,
+            plan,
+            c,
+            x: xc,
+            v: vc,
+            f: fc,
+            cross: &sf.crossing,
+        };
+        simd::run_at(at, job);
     }
     f
 }
@@ -94,6 +101,15 @@ fn check<R: Real>(tol: f64) {
         uniform(false)
     );
     assert!(!plan.crossing().is_empty());
+    // Runs of crossing springs with consecutive ends (taken from contiguous loads), and not.
+    let runs = plan
+        .crossing()
+        .windows(2)
+        .filter(|w| {
+            w[1] == w[0] + 1 && model.springs.a[w[1] as usize] == model.springs.a[w[0] as usize] + 1
+        })
+        .count();
+    assert!(runs > 100 && runs < plan.crossing().len() - 20, "{runs}");
     let got = sum(&model, &x, &v, Level::Portable);
     // Spring by spring in index order, in f64.
     let sp = &model.springs;
@@ -137,4 +153,113 @@ fn check<R: Real>(tol: f64) {
 fn the_chunked_sum_is_the_sum_of_every_spring_and_every_simd_level_gives_the_same_bits() {
     check::<f32>(1e-5);
     check::<f64>(1e-12);
+}
+
+/// The expression of physics.md §4 for spring q of a block, written out in `R`.
+fn reference<R: Real>(
+    (xs, vs, i, j): SegEnds<R>,
+    k: &[R],
+    rest: &[R],
+    kd: &[R],
+    q: usize,
+) -> [R; 3] {
+    let (a, b) = (3 * (i + q), 3 * (j + q));
+    let d = [0, 1, 2].map(|e| xs[b + e] - xs[a + e]);
+    let u = [0, 1, 2].map(|e| vs[b + e] - vs[a + e]);
+    let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+    let inv = R::one() / len;
+    let n = d.map(|c| c * inv);
+    let mag = k[q] * (len - rest[q]) + kd[q] * (n[0] * u[0] + n[1] * u[1] + n[2] * u[2]);
+    if len > R::min_positive_value() {
+        n.map(|c| c * mag)
+    } else {
+        [R::zero(); 3]
+    }
+}
+
+/// A block of `W` against [`reference`], bit for bit, on awkward data: ends overlapping,
+/// adjacent, identical (zero force, never a NaN), and one coincident pair.
+fn check_block<W: Wide>(isa: W::Isa, seed: u64) {
+    let mut s = seed;
+    let mut r = move || {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        W::R::lit(((s >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 3.0)
+    };
+    let l = W::LANES;
+    let n = 3 * l + 12;
+    let k: Vec<W::R> = (0..l).map(|q| W::R::lit(1.0 + 7.0 * q as f64)).collect();
+    let rest: Vec<W::R> = (0..l).map(|q| W::R::lit(0.05 * q as f64)).collect();
+    let kd: Vec<W::R> = (0..l).map(|q| W::R::lit(0.01 * (q % 5) as f64)).collect();
+    for (i, j) in [
+        (0, l),
+        (0, 1),
+        (5, 3),
+        (l + 4, 2 * l + 12),
+        (7, 7),
+        (2 * l, 2),
+    ] {
+        let mut x: Vec<W::R> = (0..3 * n).map(|_| r()).collect();
+        let v: Vec<W::R> = (0..3 * n).map(|_| r()).collect();
+        x.copy_within(3 * (i + 2)..3 * (i + 3), 3 * (j + 2));
+        let mut got = vec![W::R::nan(); 3 * l];
+        let ends = (&x[..], &v[..], i, j);
+        block::<W>(isa, ends, (&k, &rest, &kd), 0, &mut got);
+        for q in 0..l {
+            let want = reference(ends, &k, &rest, &kd, q);
+            for e in 0..3 {
+                let (g, w) = (got[3 * q + e], want[e]);
+                assert!(g.is_finite(), "block ({i}, {j}) spring {q}: {g:?}");
+                assert_eq!(
+                    bytemuck::bytes_of(&g),
+                    bytemuck::bytes_of(&w),
+                    "{} lanes, block ({i}, {j}) spring {q}: {g:?} vs {w:?}",
+                    l
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn every_block_type_matches_the_scalar_expression_bit_for_bit() {
+    for seed in [0x1234_5678_9abc_def1, 0x0bad_5eed_1234_9876] {
+        check_block::<Lanes<f32, 1>>((), seed);
+        check_block::<Lanes<f32, 8>>((), seed);
+        check_block::<Lanes<f64, 8>>((), seed);
+        #[cfg(target_arch = "x86_64")]
+        {
+            use crate::simd::{Avx2, Avx2F32, Avx512, Avx512F32, Avx512F64};
+            if let Some(t) = Avx2::detect() {
+                check_block::<Avx2F32>(t, seed);
+            }
+            if let Some(t) = Avx512::detect() {
+                check_block::<Avx512F32>(t, seed);
+                check_block::<Avx512F64>(t, seed);
+            }
+        }
+    }
+}
+
+#[test]
+fn force_between_is_hookes_law_with_damping() {
+    // Stretched by 0.5 along x, ends separating at 2 m/s: f_a = (k·0.5 + k_D·2)·x̂.
+    let v = |x: f64, y: f64, z: f64| crate::real::vec3::<f64>(x, y, z);
+    let f = force_between::<f64>(
+        v(0.0, 0.0, 0.0),
+        v(1.5, 0.0, 0.0),
+        v(0.0, 0.0, 0.0),
+        v(2.0, 1.0, 0.0),
+        10.0,
+        1.0,
+        0.5,
+    );
+    assert_eq!(f.to_array(), [10.0 * 0.5 + 0.5 * 2.0, 0.0, 0.0]);
+    let z = v(0.0, 0.0, 0.0);
+    assert_eq!(
+        force_between::<f64>(z, z, z, v(1.0, 0.0, 0.0), 10.0, 1.0, 0.5),
+        z,
+        "coincident ends"
+    );
 }

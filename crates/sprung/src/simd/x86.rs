@@ -1,0 +1,483 @@
+//! The x86-64 levels and their hand-written [`Wide`] types: 8 × f32 on AVX2, 16 × f32 and
+//! 8 × f64 on AVX-512F. Each loads a run of 12- or 24-byte vectors as three whole registers
+//! and splits them into x, y and z with shuffles (and back for stores).
+//!
+//! Soundness: a level token ([`Avx2`], [`Avx512`]) is made only by `detect`, which checks the
+//! CPU; the wide types are made only from a token (their constructors take one), so a value
+//! of them proves that the CPU runs the instructions inside its methods. Every raw load and
+//! store is of a slice whose length was checked just before.
+
+use std::arch::x86_64::*;
+use std::ops::{Add, Div, Mul, Sub};
+
+use super::{Job, Lanes, Simd, Wide};
+
+/// The AVX2 level: the CPU has AVX2 (a value exists only then).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Avx2(());
+
+/// The AVX-512 level: the CPU has AVX-512F and AVX2 (a value exists only then).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Avx512(());
+
+impl Avx2 {
+    /// The token, if the CPU has AVX2.
+    #[inline(always)]
+    pub(crate) fn detect() -> Option<Self> {
+        std::arch::is_x86_feature_detected!("avx2").then_some(Avx2(()))
+    }
+}
+
+impl Avx512 {
+    /// The token, if the CPU has AVX-512F and AVX2.
+    #[inline(always)]
+    pub(crate) fn detect() -> Option<Self> {
+        (std::arch::is_x86_feature_detected!("avx512f")
+            && std::arch::is_x86_feature_detected!("avx2"))
+        .then_some(Avx512(()))
+    }
+
+    /// The AVX2 token (the level has AVX2 too).
+    #[inline(always)]
+    pub(crate) fn avx2(self) -> Avx2 {
+        Avx2(())
+    }
+}
+
+impl Simd for Avx2 {
+    type F32 = Avx2F32;
+    type F32x8 = Avx2F32;
+    type F64 = Lanes<f64, 8>;
+    #[inline(always)]
+    fn f32(self) -> Avx2 {
+        self
+    }
+    #[inline(always)]
+    fn f32x8(self) -> Avx2 {
+        self
+    }
+    #[inline(always)]
+    fn f64(self) {}
+}
+
+impl Simd for Avx512 {
+    type F32 = Avx512F32;
+    type F32x8 = Avx2F32;
+    type F64 = Avx512F64;
+    #[inline(always)]
+    fn f32(self) -> Avx512 {
+        self
+    }
+    #[inline(always)]
+    fn f32x8(self) -> Avx2 {
+        self.avx2()
+    }
+    #[inline(always)]
+    fn f64(self) -> Avx512 {
+        self
+    }
+}
+
+/// `job` at the AVX2 level, compiled for it. Panics if the CPU lacks AVX2.
+#[inline(always)]
+pub(super) fn run_avx2<J: Job>(job: J) -> J::Out {
+    #[target_feature(enable = "avx2")]
+    fn body<J: Job>(job: J, s: Avx2) -> J::Out {
+        job.run(s)
+    }
+    let s = Avx2::detect().expect("SIMD level avx2: this CPU has no AVX2");
+    // SAFETY: the token exists, so the CPU has AVX2.
+    unsafe { body(job, s) }
+}
+
+/// `job` at the AVX-512 level, compiled for it. Panics if the CPU lacks AVX-512F or AVX2.
+#[inline(always)]
+pub(super) fn run_avx512<J: Job>(job: J) -> J::Out {
+    #[target_feature(enable = "avx2,avx512f")]
+    fn body<J: Job>(job: J, s: Avx512) -> J::Out {
+        job.run(s)
+    }
+    let s = Avx512::detect().expect("SIMD level avx512: this CPU has no AVX-512F");
+    // SAFETY: the token exists, so the CPU has AVX-512F and AVX2.
+    unsafe { body(job, s) }
+}
+
+/// Implements `+ − × ÷` of a wide type by one intrinsic each.
+macro_rules! ops {
+    ($t:ident, $add:ident, $sub:ident, $mul:ident, $div:ident) => {
+        ops!(@one $t, Add, add, $add);
+        ops!(@one $t, Sub, sub, $sub);
+        ops!(@one $t, Mul, mul, $mul);
+        ops!(@one $t, Div, div, $div);
+    };
+    (@one $t:ident, $tr:ident, $f:ident, $intr:ident) => {
+        impl $tr for $t {
+            type Output = Self;
+            #[inline(always)]
+            fn $f(self, o: Self) -> Self {
+                // SAFETY: a value of this type exists, so the CPU has its instructions
+                // (its constructors take the token of a level that has them).
+                unsafe { $t($intr(self.0, o.0)) }
+            }
+        }
+    };
+}
+
+/// Eight f32 lanes in a 256-bit register (AVX2).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Avx2F32(__m256);
+
+ops!(
+    Avx2F32,
+    _mm256_add_ps,
+    _mm256_sub_ps,
+    _mm256_mul_ps,
+    _mm256_div_ps
+);
+
+impl Wide for Avx2F32 {
+    type R = f32;
+    type Isa = Avx2;
+    type Mask = __m256;
+    const LANES: usize = 8;
+    #[inline(always)]
+    fn splat(_: Avx2, r: f32) -> Self {
+        // SAFETY: the token says the CPU has AVX2.
+        unsafe { Self(_mm256_set1_ps(r)) }
+    }
+    #[inline(always)]
+    fn load(_: Avx2, s: &[f32]) -> Self {
+        let s = &s[..8];
+        // SAFETY: AVX2 (the token); s holds the eight f32 read.
+        unsafe { Self(_mm256_loadu_ps(s.as_ptr())) }
+    }
+    /// Eight particles' 24 components as three registers whose low halves hold particles
+    /// 0..4 and high halves 4..8: [x0 y0 z0 x1 | x4 y4 z4 x5], [y1 z1 x2 y2 | y5 z5 x6 y6],
+    /// [z2 x3 y3 z3 | z6 x7 y7 z7]. Loading them so takes no shuffles.
+    #[inline(always)]
+    fn load3(_: Avx2, s: &[f32]) -> [Self; 3] {
+        let s = &s[..24];
+        let p = s.as_ptr();
+        // SAFETY: AVX2 (the token); every half loaded lies in s, 24 f32.
+        unsafe {
+            [
+                Self(_mm256_loadu2_m128(p.add(12), p)),
+                Self(_mm256_loadu2_m128(p.add(16), p.add(4))),
+                Self(_mm256_loadu2_m128(p.add(20), p.add(8))),
+            ]
+        }
+    }
+    #[inline(always)]
+    fn split3(m: [Self; 3]) -> [Self; 3] {
+        let m = m.map(|r| r.0);
+        // SAFETY: AVX2 (values of this type exist).
+        unsafe {
+            let xy = _mm256_shuffle_ps::<0b10_01_11_10>(m[1], m[2]);
+            let yz = _mm256_shuffle_ps::<0b01_00_10_01>(m[0], m[1]);
+            [
+                Self(_mm256_shuffle_ps::<0b10_00_11_00>(m[0], xy)),
+                Self(_mm256_shuffle_ps::<0b11_01_10_00>(yz, xy)),
+                Self(_mm256_shuffle_ps::<0b11_00_11_01>(yz, m[2])),
+            ]
+        }
+    }
+    #[inline(always)]
+    fn store3(f: [Self; 3], out: &mut [f32]) {
+        let out = &mut out[..24];
+        let p = out.as_mut_ptr();
+        let [fx, fy, fz] = f.map(|r| r.0);
+        // SAFETY: AVX2 (values of this type exist); every half stored lies in out, 24 f32.
+        unsafe {
+            // Back to the loading layout.
+            let xy = _mm256_shuffle_ps::<0b10_00_10_00>(fx, fy);
+            let yz = _mm256_shuffle_ps::<0b11_01_11_01>(fy, fz);
+            let zx = _mm256_shuffle_ps::<0b11_01_10_00>(fz, fx);
+            let r = [
+                _mm256_shuffle_ps::<0b10_00_10_00>(xy, zx),
+                _mm256_shuffle_ps::<0b11_01_10_00>(yz, xy),
+                _mm256_shuffle_ps::<0b11_01_11_01>(zx, yz),
+            ];
+            for (q, o) in [0usize, 4, 8].into_iter().enumerate() {
+                _mm256_storeu2_m128(p.add(o + 12), p.add(o), r[q]);
+            }
+        }
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        // SAFETY: AVX2 (a value of this type exists).
+        unsafe { Self(_mm256_sqrt_ps(self.0)) }
+    }
+    #[inline(always)]
+    fn gt(self, o: Self) -> __m256 {
+        // SAFETY: AVX2 (a value of this type exists).
+        unsafe { _mm256_cmp_ps::<_CMP_GT_OQ>(self.0, o.0) }
+    }
+    #[inline(always)]
+    fn or_zero(self, m: __m256) -> Self {
+        // SAFETY: AVX2 (a value of this type exists).
+        unsafe { Self(_mm256_and_ps(self.0, m)) }
+    }
+}
+
+/// Index vectors of the 16 × f32 split: for component `c`, `SPLIT[c][0]` gathers what
+/// registers 0 and 1 hold of it (`3q + c < 32`) and `SPLIT[c][1]` then takes the rest from
+/// register 2. `L` is 16 (f32) or 8 (f64).
+pub(super) const fn split_indices<const L: usize>() -> [[[i64; L]; 2]; 3] {
+    let mut out = [[[0i64; L]; 2]; 3];
+    let mut c = 0;
+    while c < 3 {
+        let mut q = 0;
+        while q < L {
+            let g = 3 * q + c;
+            if g < 2 * L {
+                out[c][0][q] = g as i64;
+                out[c][1][q] = q as i64;
+            } else {
+                out[c][1][q] = (L + g - 2 * L) as i64;
+            }
+            q += 1;
+        }
+        c += 1;
+    }
+    out
+}
+
+/// Index vectors that put x, y and z of `L` vectors back as three registers of consecutive
+/// components: `MERGE[k][0]` takes from x and y, `MERGE[k][1]` then from z.
+pub(super) const fn merge_indices<const L: usize>() -> [[[i64; L]; 2]; 3] {
+    let mut out = [[[0i64; L]; 2]; 3];
+    let mut k = 0;
+    while k < 3 {
+        let mut p = 0;
+        while p < L {
+            let g = L * k + p;
+            let (s, c) = (g / 3, g % 3);
+            match c {
+                0 => {
+                    out[k][0][p] = s as i64;
+                    out[k][1][p] = p as i64;
+                }
+                1 => {
+                    out[k][0][p] = (L + s) as i64;
+                    out[k][1][p] = p as i64;
+                }
+                _ => out[k][1][p] = (L + s) as i64,
+            }
+            p += 1;
+        }
+        k += 1;
+    }
+    out
+}
+
+/// The tables as 32-bit indices (what the 16 × f32 permutes read).
+const fn narrow(t: [[[i64; 16]; 2]; 3]) -> [[[i32; 16]; 2]; 3] {
+    let mut out = [[[0i32; 16]; 2]; 3];
+    let mut k = 0;
+    while k < 3 {
+        let mut h = 0;
+        while h < 2 {
+            let mut p = 0;
+            while p < 16 {
+                out[k][h][p] = t[k][h][p] as i32;
+                p += 1;
+            }
+            h += 1;
+        }
+        k += 1;
+    }
+    out
+}
+
+const SPLIT_F32: [[[i32; 16]; 2]; 3] = narrow(split_indices::<16>());
+const MERGE_F32: [[[i32; 16]; 2]; 3] = narrow(merge_indices::<16>());
+const SPLIT_F64: [[[i64; 8]; 2]; 3] = split_indices::<8>();
+const MERGE_F64: [[[i64; 8]; 2]; 3] = merge_indices::<8>();
+
+/// Sixteen f32 lanes in a 512-bit register (AVX-512F).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Avx512F32(__m512);
+
+ops!(
+    Avx512F32,
+    _mm512_add_ps,
+    _mm512_sub_ps,
+    _mm512_mul_ps,
+    _mm512_div_ps
+);
+
+impl Avx512F32 {
+    /// An index vector of a permute.
+    #[inline(always)]
+    fn idx(a: &[i32; 16]) -> __m512i {
+        // SAFETY: AVX-512F (called only by methods of a value of this type); a is 16 i32.
+        unsafe { _mm512_loadu_si512(a.as_ptr().cast()) }
+    }
+}
+
+impl Wide for Avx512F32 {
+    type R = f32;
+    type Isa = Avx512;
+    type Mask = __mmask16;
+    const LANES: usize = 16;
+    #[inline(always)]
+    fn splat(_: Avx512, r: f32) -> Self {
+        // SAFETY: the token says the CPU has AVX-512F.
+        unsafe { Self(_mm512_set1_ps(r)) }
+    }
+    #[inline(always)]
+    fn load(_: Avx512, s: &[f32]) -> Self {
+        let s = &s[..16];
+        // SAFETY: AVX-512F (the token); s holds the sixteen f32 read.
+        unsafe { Self(_mm512_loadu_ps(s.as_ptr())) }
+    }
+    /// Sixteen particles' 48 components as they lie, three registers of sixteen.
+    #[inline(always)]
+    fn load3(_: Avx512, s: &[f32]) -> [Self; 3] {
+        let s = &s[..48];
+        let p = s.as_ptr();
+        // SAFETY: AVX-512F (the token); the three loads lie in s, 48 f32.
+        unsafe {
+            [
+                Self(_mm512_loadu_ps(p)),
+                Self(_mm512_loadu_ps(p.add(16))),
+                Self(_mm512_loadu_ps(p.add(32))),
+            ]
+        }
+    }
+    #[inline(always)]
+    fn split3(m: [Self; 3]) -> [Self; 3] {
+        let m = m.map(|r| r.0);
+        let part = |c: usize| {
+            // SAFETY: AVX-512F (values of this type exist).
+            unsafe {
+                let t = _mm512_permutex2var_ps(m[0], Self::idx(&SPLIT_F32[c][0]), m[1]);
+                Self(_mm512_permutex2var_ps(t, Self::idx(&SPLIT_F32[c][1]), m[2]))
+            }
+        };
+        [part(0), part(1), part(2)]
+    }
+    #[inline(always)]
+    fn store3(f: [Self; 3], out: &mut [f32]) {
+        let out = &mut out[..48];
+        let p = out.as_mut_ptr();
+        let f = f.map(|r| r.0);
+        for (q, m) in MERGE_F32.iter().enumerate() {
+            // SAFETY: AVX-512F (values of this type exist); the store lies in out, 48 f32.
+            unsafe {
+                let t = _mm512_permutex2var_ps(f[0], Self::idx(&m[0]), f[1]);
+                let r = _mm512_permutex2var_ps(t, Self::idx(&m[1]), f[2]);
+                _mm512_storeu_ps(p.add(16 * q), r);
+            }
+        }
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        // SAFETY: AVX-512F (a value of this type exists).
+        unsafe { Self(_mm512_sqrt_ps(self.0)) }
+    }
+    #[inline(always)]
+    fn gt(self, o: Self) -> __mmask16 {
+        // SAFETY: AVX-512F (a value of this type exists).
+        unsafe { _mm512_cmp_ps_mask::<_CMP_GT_OQ>(self.0, o.0) }
+    }
+    #[inline(always)]
+    fn or_zero(self, m: __mmask16) -> Self {
+        // SAFETY: AVX-512F (a value of this type exists).
+        unsafe { Self(_mm512_maskz_mov_ps(m, self.0)) }
+    }
+}
+
+/// Eight f64 lanes in a 512-bit register (AVX-512F).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Avx512F64(__m512d);
+
+ops!(
+    Avx512F64,
+    _mm512_add_pd,
+    _mm512_sub_pd,
+    _mm512_mul_pd,
+    _mm512_div_pd
+);
+
+impl Avx512F64 {
+    /// An index vector of a permute.
+    #[inline(always)]
+    fn idx(a: &[i64; 8]) -> __m512i {
+        // SAFETY: AVX-512F (called only by methods of a value of this type); a is 8 i64.
+        unsafe { _mm512_loadu_si512(a.as_ptr().cast()) }
+    }
+}
+
+impl Wide for Avx512F64 {
+    type R = f64;
+    type Isa = Avx512;
+    type Mask = __mmask8;
+    const LANES: usize = 8;
+    #[inline(always)]
+    fn splat(_: Avx512, r: f64) -> Self {
+        // SAFETY: the token says the CPU has AVX-512F.
+        unsafe { Self(_mm512_set1_pd(r)) }
+    }
+    #[inline(always)]
+    fn load(_: Avx512, s: &[f64]) -> Self {
+        let s = &s[..8];
+        // SAFETY: AVX-512F (the token); s holds the eight f64 read.
+        unsafe { Self(_mm512_loadu_pd(s.as_ptr())) }
+    }
+    /// Eight particles' 24 components as they lie, three registers of eight.
+    #[inline(always)]
+    fn load3(_: Avx512, s: &[f64]) -> [Self; 3] {
+        let s = &s[..24];
+        let p = s.as_ptr();
+        // SAFETY: AVX-512F (the token); the three loads lie in s, 24 f64.
+        unsafe {
+            [
+                Self(_mm512_loadu_pd(p)),
+                Self(_mm512_loadu_pd(p.add(8))),
+                Self(_mm512_loadu_pd(p.add(16))),
+            ]
+        }
+    }
+    #[inline(always)]
+    fn split3(m: [Self; 3]) -> [Self; 3] {
+        let m = m.map(|r| r.0);
+        let part = |c: usize| {
+            // SAFETY: AVX-512F (values of this type exist).
+            unsafe {
+                let t = _mm512_permutex2var_pd(m[0], Self::idx(&SPLIT_F64[c][0]), m[1]);
+                Self(_mm512_permutex2var_pd(t, Self::idx(&SPLIT_F64[c][1]), m[2]))
+            }
+        };
+        [part(0), part(1), part(2)]
+    }
+    #[inline(always)]
+    fn store3(f: [Self; 3], out: &mut [f64]) {
+        let out = &mut out[..24];
+        let p = out.as_mut_ptr();
+        let f = f.map(|r| r.0);
+        for (q, m) in MERGE_F64.iter().enumerate() {
+            // SAFETY: AVX-512F (values of this type exist); the store lies in out, 24 f64.
+            unsafe {
+                let t = _mm512_permutex2var_pd(f[0], Self::idx(&m[0]), f[1]);
+                let r = _mm512_permutex2var_pd(t, Self::idx(&m[1]), f[2]);
+                _mm512_storeu_pd(p.add(8 * q), r);
+            }
+        }
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        // SAFETY: AVX-512F (a value of this type exists).
+        unsafe { Self(_mm512_sqrt_pd(self.0)) }
+    }
+    #[inline(always)]
+    fn gt(self, o: Self) -> __mmask8 {
+        // SAFETY: AVX-512F (a value of this type exists).
+        unsafe { _mm512_cmp_pd_mask::<_CMP_GT_OQ>(self.0, o.0) }
+    }
+    #[inline(always)]
+    fn or_zero(self, m: __mmask8) -> Self {
+        // SAFETY: AVX-512F (a value of this type exists).
+        unsafe { Self(_mm512_maskz_mov_pd(m, self.0)) }
+    }
+}
