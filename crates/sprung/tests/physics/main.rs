@@ -24,6 +24,7 @@ mod forces_fluids;
 mod forces_nbody;
 mod fused_step;
 mod implicit_euler;
+mod model_checks;
 mod reversibility;
 mod runaway;
 mod shape_match;
