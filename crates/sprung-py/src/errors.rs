@@ -98,6 +98,10 @@ pub fn core_in(e: sprung::Error, world: Option<usize>) -> PyErr {
             particle,
             quantity,
         } => instability(text, step, t, Some(particle), quantity, world),
+        // Growth that stayed finite (the runaway check) is an instability too.
+        sprung::Error::Runaway {
+            step, t, particle, ..
+        } => instability(text, step, t, Some(particle), "runaway", world),
     }
 }
 

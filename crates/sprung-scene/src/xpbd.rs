@@ -27,13 +27,13 @@ pub struct ComplianceSpec {
 /// `substeps`, `iterations`, `tethers` of `[simulation]` (errors when given for another
 /// integrator).
 pub(crate) fn settings(t: &Table, integrator: IntegratorKind) -> Res<XpbdSettings> {
-    if integrator != IntegratorKind::Xpbd {
-        if let Some(key) = SIM_KEYS.iter().find(|k| t.has(k)) {
-            let item = t.req(key)?;
-            return Err(item.err(format!(
-                "'{key}' is a setting of the xpbd solver; the scene's integrator is '{integrator}' (set integrator = \"xpbd\" or remove it)"
-            )));
-        }
+    if integrator != IntegratorKind::Xpbd
+        && let Some(key) = SIM_KEYS.iter().find(|k| t.has(k))
+    {
+        let item = t.req(key)?;
+        return Err(item.err(format!(
+            "'{key}' is a setting of the xpbd solver; the scene's integrator is '{integrator}' (set integrator = \"xpbd\" or remove it)"
+        )));
     }
     let bounded = |i: &Item| -> Res<u32> {
         let n = i.count(1)?;
@@ -83,10 +83,10 @@ pub(crate) fn compliances(root: &Table, names: &[String]) -> Res<Vec<ComplianceS
             push(SpringFamily::Structural, compliance_of(t)?);
         }
         for (key, family) in families {
-            if let Some(f) = t.opt(key) {
-                if let Ok(f) = f.table() {
-                    push(family, compliance_of(&f)?);
-                }
+            if let Some(f) = t.opt(key)
+                && let Ok(f) = f.table()
+            {
+                push(family, compliance_of(&f)?);
             }
         }
     }

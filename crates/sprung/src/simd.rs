@@ -150,6 +150,9 @@ macro_rules! lanes_op {
         impl<R: Real, const N: usize> $tr for Lanes<R, N> {
             type Output = Self;
             #[inline(always)]
+            // `a = a op b` on purpose: `Real` promises the binary operators, not the
+            // assigning ones.
+            #[allow(clippy::assign_op_pattern)]
             fn $f(self, o: Self) -> Self {
                 let mut r = self.0;
                 for q in 0..N {
@@ -210,11 +213,7 @@ impl<R: Real, const N: usize> Wide for Lanes<R, N> {
     }
     #[inline(always)]
     fn gt(self, o: Self) -> [bool; N] {
-        let mut m = [false; N];
-        for q in 0..N {
-            m[q] = self.0[q] > o.0[q];
-        }
-        m
+        std::array::from_fn(|q| self.0[q] > o.0[q])
     }
     #[inline(always)]
     fn or_zero(self, m: [bool; N]) -> Self {

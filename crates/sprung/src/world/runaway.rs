@@ -116,7 +116,7 @@ impl<R: Real> World<R> {
             return Ok(());
         };
         // The first step too: a step far too long blows a scene apart at once.
-        if self.steps != 1 && self.steps % check.interval != 0 {
+        if self.steps != 1 && !self.steps.is_multiple_of(check.interval) {
             return Ok(());
         }
         let limit = check.distance_factor * start.size;

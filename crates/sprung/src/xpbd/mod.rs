@@ -176,11 +176,10 @@ impl<R: Real> Xpbd<R> {
             Some(b) => b.a.len() != sp.len(),
         };
         if stale {
-            if let Some(old) = &self.built {
-                if !self.settings.compliance.is_empty() {
-                    self.settings.compliance =
-                        follow(&old.a, &old.b, &self.settings.compliance, sp);
-                }
+            if let Some(old) = &self.built
+                && !self.settings.compliance.is_empty()
+            {
+                self.settings.compliance = follow(&old.a, &old.b, &self.settings.compliance, sp);
             }
             let alpha: Vec<f64> = (0..sp.len())
                 .map(

@@ -99,10 +99,10 @@ fn a_hanging_spring_and_chain_come_to_rest_at_the_static_closed_form_at_a_large_
         // (n − j)·m·g/k. The static chain is vertical.
         let x = w.positions().to_vec();
         let mut y = 0.0;
-        for i in 1..=n {
+        for (i, xi) in x.iter().enumerate().skip(1).take(n) {
             let stretch = (n - (i - 1)) as f64 * m * g / k;
             y -= rest + stretch;
-            let p = x[i].to_array();
+            let p = xi.to_array();
             assert!(
                 (p[1] - y).abs() <= 1e-6 * stretch && p[0].abs() <= 1e-6 * stretch,
                 "n = {n}, particle {i}: at {p:?}, static closed form y = {y}"

@@ -50,8 +50,8 @@ fn a_crossing_spring_end_past_the_particles_is_an_error_from_world_new() {
     let bad = n as u32 + 100;
     model.springs.b[s] = bad;
     let err = World::new(model, state, IntegratorKind::SymplecticEuler, 1e-3)
-        .err()
-        .expect("refused");
+        .map(drop)
+        .expect_err("refused");
     assert_eq!(
         err,
         Error::OutOfRange {
@@ -75,8 +75,8 @@ fn an_internal_spring_end_past_the_particles_is_an_error_from_world_new() {
     let s = model.springs.len() - 1;
     model.springs.a[s] = n as u32 + 3;
     let err = World::new(model, state, IntegratorKind::Leapfrog, 1e-3)
-        .err()
-        .expect("refused");
+        .map(drop)
+        .expect_err("refused");
     assert!(matches!(err, Error::OutOfRange { index, count, .. } if index == n + 3 && count == n));
 }
 
@@ -117,8 +117,8 @@ fn other_changes_world_new_refuses() {
         let (mut model, state) = cloth();
         change(&mut model);
         let err = World::new(model, state, IntegratorKind::SymplecticEuler, 1e-3)
-            .err()
-            .expect("refused");
+            .map(drop)
+            .expect_err("refused");
         assert!(
             err.to_string().contains(want),
             "{err} does not say {want:?}"
@@ -154,19 +154,15 @@ fn parts(sp: Springs<f64>) -> sprung::Result<Model<f64>> {
 
 #[test]
 fn from_parts_refuses_a_spring_end_past_the_particles() {
-    let err = parts(springs(vec![0, 1], vec![1, 3]))
-        .err()
-        .expect("refused");
+    let err = parts(springs(vec![0, 1], vec![1, 3])).expect_err("refused");
     assert_eq!(
         err.to_string(),
         "spring 1 end: index 3 is out of range (there are 3)"
     );
     // Ends as u32 indices far past the particles, on either side.
-    let err = parts(springs(vec![u32::MAX], vec![0]))
-        .err()
-        .expect("refused");
+    let err = parts(springs(vec![u32::MAX], vec![0])).expect_err("refused");
     assert!(matches!(err, Error::OutOfRange { index, count: 3, .. } if index == u32::MAX as usize));
-    let err = parts(springs(vec![0, 1], vec![1])).err().expect("refused");
+    let err = parts(springs(vec![0, 1], vec![1])).expect_err("refused");
     assert!(
         err.to_string()
             .contains("springs.b has 1 entries but there are 2 springs"),
@@ -198,7 +194,7 @@ fn from_parts_accepts_a_valid_model_and_it_steps() {
 fn from_parts_refuses_bad_triangles_and_masses() {
     let mut sp = springs(vec![0], vec![1]);
     sp.rest_length[0] = f64::INFINITY;
-    let err = parts(sp).err().expect("refused");
+    let err = parts(sp).expect_err("refused");
     assert_eq!(
         err.to_string(),
         "spring 0 rest_length: must be a finite number >= 0, got inf"
@@ -212,8 +208,7 @@ fn from_parts_refuses_bad_triangles_and_masses() {
         Vec::new(),
         Vec::new(),
     )
-    .err()
-    .expect("refused");
+    .expect_err("refused");
     assert_eq!(
         err.to_string(),
         "particle 1 mass: must be a positive finite number, got 0"
@@ -227,8 +222,7 @@ fn from_parts_refuses_bad_triangles_and_masses() {
         vec![[0, 1, 9]],
         Vec::new(),
     )
-    .err()
-    .expect("refused");
+    .expect_err("refused");
     assert_eq!(
         err.to_string(),
         "triangle 0 corner: index 9 is out of range (there are 3)"
