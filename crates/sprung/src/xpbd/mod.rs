@@ -10,7 +10,7 @@
 //!    γ = α·β/h (β the spring's damping k_D),
 //!    Δλ = (−C − α̃·λ − γ·n·(Δx_a − Δx_b)) / ((1 + γ)·(w_a + w_b) + α̃),
 //!    x_a += w_a·Δλ·n, x_b −= w_b·Δλ·n, λ += Δλ, with λ = 0 at the start of each substep
-//!    (Δx: the motion of the substep so far); then the tethers ([`tethers`]), if on;
+//!    (Δx: the motion of the substep so far); then the tethers (`tethers.rs`), if on;
 //! 3. sets v = (x − x_prev)/h (as v* + (x − x*)/h: exact for a particle nothing moved).
 //!
 //! The compliance is α = 1/k unless set per spring ([`XpbdSettings::compliance`]), so a scene
@@ -18,7 +18,7 @@
 //! solution tends to that of the springs with k = 1/α; unlike an explicit step it is
 //! stable for any stiffness, and its stiffness does not depend on the iteration count.
 //!
-//! Colours ([`colour`]) make it parallel and deterministic: the constraints of one colour
+//! Colours (`colour.rs`) make it parallel and deterministic: the constraints of one colour
 //! share no particle, so they are projected in parallel, in fixed chunks, each writing only
 //! its own particles; colours run one after another. The result is the same bits for any
 //! thread count.
