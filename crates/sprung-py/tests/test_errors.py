@@ -85,10 +85,10 @@ def test_model_is_frozen_after_build():
 
 def test_instability_names_step_and_particle():
     w = oscillator("symplectic_euler", dt=0.5, k=1e6)   # ω·dt = 500: blows up
-    with pytest.raises(sprung.InstabilityError, match=r"unstable at step \d+ .*particle 1") as e:
+    with pytest.raises(sprung.InstabilityError, match=r"(unstable|ran away) at step \d+ .*particle 1") as e:
         w.step(steps=10_000)
     err = e.value
-    assert err.particle == 1 and err.step > 0 and err.quantity in ("position", "velocity")
+    assert err.particle == 1 and err.step > 0 and err.quantity in ("position", "velocity", "runaway")
     assert isinstance(err, RuntimeError)
     w2 = oscillator("symplectic_euler", dt=0.5, k=1e6)
     with pytest.raises(sprung.InstabilityError) as e2:

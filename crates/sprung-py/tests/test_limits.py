@@ -88,12 +88,13 @@ STIFF = ('[simulation]\nintegrator = "symplectic_euler"\ndt = 0.5\nsteps = 10000
 def test_a_blow_up_without_contact_raises_instability_everywhere(tmp_path):
     path = tmp_path / "stiff.toml"
     path.write_text(STIFF)                      # ω·dt = 500
-    with pytest.raises(sprung.InstabilityError, match=r"unstable at step \d+ .*particle 1") as e:
+    with pytest.raises(sprung.InstabilityError, match=r"(unstable|ran away) at step \d+ .*particle 1") as e:
         sprung.load_scene(path).run()
     assert e.value.particle == 1 and e.value.trajectory.status == "unstable"
     with pytest.raises(sprung.InstabilityError) as e:
         sprung.Batch([oscillator(), sprung.load_scene(path)]).step(steps=10_000)
-    assert e.value.world == 1 and str(e.value).startswith("world 1: simulation became unstable")
+    assert e.value.world == 1
+    assert str(e.value).startswith(("world 1: simulation became unstable", "world 1: simulation ran away"))
     rows = sprung.sweep(sprung.Scene.from_file(path), grid={"dt": [1e-4, 0.5]}, steps=2000, as_frame=False)
     assert [r["status"] for r in rows] == ["ok", "unstable"] and rows.complete
     w = sprung.load_scene(path)

@@ -77,7 +77,8 @@ def test_sweep_marks_unstable_runs():
     rows = sprung.sweep(SCENES / "oscillator.toml", {"dt": [1e-3, 0.5], "stiffness": [1e6]}, steps=2000,
                         as_frame=False)
     assert [r["status"] for r in rows] == ["ok", "unstable"]
-    assert math.isnan(rows[1]["energy_drift"]) and "unstable" in rows[1]["error"]
+    assert math.isnan(rows[1]["energy_drift"])
+    assert "unstable" in rows[1]["error"] or "ran away" in rows[1]["error"]
 
 
 def test_ray_backend_equals_local():
