@@ -217,7 +217,9 @@ fn cloth_run<R: Real>(
         radius: 0.0,
         structural: SpringParams::new(args.k_structural, args.kd_structural),
         shear: Some(SpringParams::new(args.k_shear, args.kd_shear)),
-        bending: Some(SpringParams::new(args.k_bending, args.kd_bending)),
+        // A family with no stiffness and no damping exerts no force: not built.
+        bending: (args.k_bending != 0.0 || args.kd_bending != 0.0)
+            .then(|| SpringParams::new(args.k_bending, args.kd_bending)),
         pins: vec![(0, 0), (n - 1, 0)],
     })
     .map_err(|e| e.to_string())?;
@@ -251,7 +253,12 @@ fn cloth_run<R: Real>(
     let (particles, springs) = (w.model().particle_count(), w.model().springs.len());
     let sec = rest / (args.steps - 1) as f64;
     let bytes = bytes_per_step(particles, springs, size_of::<R>());
-    let fused = !args.generic && kind == IntegratorKind::SymplecticEuler;
+    // Both Eulers take the fused pass (`FusedUpdate`); the other integrators the generic one.
+    let fused = !args.generic
+        && matches!(
+            kind,
+            IntegratorKind::SymplecticEuler | IntegratorKind::Euler
+        );
     Ok(BenchRow {
         engine: "sprung",
         version: env!("CARGO_PKG_VERSION").to_string(),
