@@ -5,26 +5,11 @@
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use sprung::forces::{Force, ForceContext, Gravity, SpringForces};
-use sprung::{ClothDesc, IntegratorKind, ModelBuilder, Real, SpringParams, Vec3, World};
+use sprung::{ClothDesc, IntegratorKind, ModelBuilder, Real, Vec3, World};
 
 fn cloth<R: Real>(n: usize, kind: IntegratorKind) -> World<R> {
     let mut b = ModelBuilder::new();
-    b.cloth(&ClothDesc {
-        name: "cloth".into(),
-        origin: [0.0, 0.0, 0.0],
-        u: [1.0, 0.0, 0.0],
-        v: [0.0, 0.0, 1.0],
-        width: n,
-        height: n,
-        spacing: 0.01,
-        particle_mass: 0.001,
-        radius: 0.0,
-        structural: SpringParams::new(50.0, 0.01),
-        shear: Some(SpringParams::new(20.0, 0.005)),
-        bending: Some(SpringParams::new(5.0, 0.0)),
-        pins: vec![(0, 0), (n - 1, 0)],
-    })
-    .expect("valid cloth");
+    b.cloth(&ClothDesc::bench(n)).expect("valid cloth");
     let (model, state) = b.finalize::<R>().expect("valid model");
     let mut w = World::new(model, state, kind, 1.0 / 600.0).expect("valid world");
     w.add_force(Box::new(Gravity::earth()));

@@ -205,22 +205,17 @@ fn cloth_run<R: Real>(
     let rss_before = rss_bytes("VmRSS");
     reset_peak_rss();
     let mut b = ModelBuilder::new();
+    // The benchmark cloth (`ClothDesc::bench`, whose values are the options' defaults) with
+    // the values asked for.
     b.cloth(&ClothDesc {
-        name: "cloth".into(),
-        origin: [0.0, 0.0, 0.0],
-        u: [1.0, 0.0, 0.0],
-        v: [0.0, 0.0, 1.0],
-        width: n,
-        height: n,
         spacing: args.spacing,
         particle_mass: args.mass,
-        radius: 0.0,
         structural: SpringParams::new(args.k_structural, args.kd_structural),
         shear: Some(SpringParams::new(args.k_shear, args.kd_shear)),
         // A family with no stiffness and no damping exerts no force: not built.
         bending: (args.k_bending != 0.0 || args.kd_bending != 0.0)
             .then(|| SpringParams::new(args.k_bending, args.kd_bending)),
-        pins: vec![(0, 0), (n - 1, 0)],
+        ..ClothDesc::bench(n)
     })
     .map_err(|e| e.to_string())?;
     let (model, state) = b.finalize::<R>().map_err(|e| e.to_string())?;
