@@ -192,6 +192,20 @@ def budget_check(cfg: dict, seconds_per_frame: float, frames: int) -> str | None
     return None
 
 
+def resolve_sizes_and_frames(ap, args):
+    """Loads args.config and fills args.sizes and args.frames from it (or its [quick] table
+    with --quick) where the command line left them out; returns the config."""
+    cfg = load_config(args.config)
+    if args.quick:
+        args.sizes = args.sizes or list(cfg["quick"]["sizes"])
+        args.frames = int(cfg["quick"]["frames"]) if args.frames is None else args.frames
+    args.sizes = args.sizes or list(cfg["sizes"])
+    args.frames = int(cfg["frames"]) if args.frames is None else args.frames
+    if args.frames < 1:
+        ap.error("--frames must be at least 1")
+    return cfg
+
+
 def peer_args(description: str, extra=None):
     """The command line every stiff-cloth peer takes; returns (args, cfg)."""
     ap = argparse.ArgumentParser(description=description)
@@ -202,14 +216,7 @@ def peer_args(description: str, extra=None):
     if extra:
         extra(ap)
     args = ap.parse_args()
-    cfg = load_config(args.config)
-    if args.quick:
-        args.sizes = args.sizes or list(cfg["quick"]["sizes"])
-        args.frames = int(cfg["quick"]["frames"]) if args.frames is None else args.frames
-    args.sizes = args.sizes or list(cfg["sizes"])
-    args.frames = int(cfg["frames"]) if args.frames is None else args.frames
-    if args.frames < 1:
-        ap.error("--frames must be at least 1")
+    cfg = resolve_sizes_and_frames(ap, args)
     return args, cfg
 
 
@@ -633,14 +640,7 @@ def parse_args():
     ap.add_argument("--report-only", action="store_true",
                     help="run nothing: rewrite stiff_cloth.md and stiff_cloth.png from stiff_cloth.csv")
     args = ap.parse_args()
-    cfg = load_config(args.config)
-    if args.quick:
-        args.sizes = args.sizes or list(cfg["quick"]["sizes"])
-        args.frames = int(cfg["quick"]["frames"]) if args.frames is None else args.frames
-    args.sizes = args.sizes or list(cfg["sizes"])
-    args.frames = int(cfg["frames"]) if args.frames is None else args.frames
-    if args.frames < 1:
-        ap.error("--frames must be at least 1")
+    cfg = resolve_sizes_and_frames(ap, args)
     args.repeats = int(cfg.get("timing", {}).get("repeats", 2)) if args.repeats is None else args.repeats
     if args.repeats < 1:
         ap.error("--repeats must be at least 1")

@@ -296,20 +296,7 @@ impl<R: Real> Model<R> {
             }
         }
         for s in 0..m {
-            let (a, b) = (sp.a[s] as usize, sp.b[s] as usize);
-            if a >= n || b >= n {
-                return Err(Error::OutOfRange {
-                    what: format!("spring {s} end"),
-                    index: if a >= n { a } else { b },
-                    count: n,
-                });
-            }
-            if a == b {
-                return Err(Error::invalid(
-                    format!("spring {s}"),
-                    format!("joins particle {a} to itself"),
-                ));
-            }
+            check_spring_ends(s, sp.a[s] as usize, sp.b[s] as usize, n)?;
             let params = [
                 ("rest_length", sp.rest_length[s]),
                 ("stiffness", sp.stiffness[s]),
@@ -396,4 +383,23 @@ impl<R: Real> Model<R> {
     pub fn body(&self, name: &str) -> Option<&Body> {
         self.bodies.iter().find(|b| b.name == name)
     }
+}
+
+/// Spring `s` joining particles `a` and `b` of `n`: both ends exist and differ (the builder and
+/// `Model::validate` share this check, and the unchecked reads of the spring sum rely on it).
+pub(crate) fn check_spring_ends(s: usize, a: usize, b: usize, n: usize) -> Result<()> {
+    if a >= n || b >= n {
+        return Err(Error::OutOfRange {
+            what: format!("spring {s} end"),
+            index: if a >= n { a } else { b },
+            count: n,
+        });
+    }
+    if a == b {
+        return Err(Error::invalid(
+            format!("spring {s}"),
+            format!("joins particle {a} to itself"),
+        ));
+    }
+    Ok(())
 }

@@ -75,19 +75,7 @@ impl ModelBuilder {
         let mut given_rest = self.spring_rest.iter().peekable();
         for (s, &[a, b]) in self.spring_ends.iter().enumerate() {
             let (a, b) = (a as usize, b as usize);
-            if a >= n || b >= n {
-                return Err(Error::OutOfRange {
-                    what: format!("spring {s} end"),
-                    index: if a >= n { a } else { b },
-                    count: n,
-                });
-            }
-            if a == b {
-                return Err(Error::invalid(
-                    format!("spring {s}"),
-                    format!("joins particle {a} to itself"),
-                ));
-            }
+            crate::model::check_spring_ends(s, a, b, n)?;
             let rest = match given_rest.next_if(|&&(i, _)| i as usize == s) {
                 Some(&(_, r)) => r,
                 None => {

@@ -42,7 +42,7 @@ use crate::error::{Error, Result};
 use crate::model::Model;
 use crate::parallel;
 use crate::real::{Real, Vec3, Vector3, to_f64, vec3_from};
-use crate::state::{State, VelocityLayout};
+use crate::state::State;
 
 /// Settings of the linear solve of [`ImplicitEuler`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -214,11 +214,6 @@ impl<R: Real> Integrator<R> for ImplicitEuler<R> {
         IntegratorKind::ImplicitEuler
     }
 
-    fn start(&mut self, _sys: &mut System<R>, state: &mut State<R>, _dt: R) {
-        state.layout = VelocityLayout::WholeStep;
-        state.x_prev.clear();
-    }
-
     fn step(&mut self, sys: &mut System<R>, state: &mut State<R>, dt: R, damping: R) -> Finite {
         let n = state.len();
         let h = dt.as_f64();
@@ -284,28 +279,6 @@ impl<R: Real> Integrator<R> for ImplicitEuler<R> {
             *xi += *vi * dt;
         });
         Finite::Unchecked
-    }
-
-    fn velocity(&mut self, _sys: &mut System<R>, state: &State<R>, _dt: R, out: &mut [Vec3<R>]) {
-        out.copy_from_slice(&state.v);
-    }
-
-    fn add_velocity(&mut self, state: &mut State<R>, i: usize, dv: Vec3<R>, _dt: R) {
-        state.v[i] += dv;
-    }
-
-    fn teleport(&mut self, state: &mut State<R>, i: usize, d: Vec3<R>) {
-        state.x[i] += d;
-    }
-
-    fn change_dt(
-        &mut self,
-        _sys: &mut System<R>,
-        _state: &mut State<R>,
-        _old: R,
-        _new: R,
-    ) -> Result<()> {
-        Ok(())
     }
 
     fn solver_report(&self) -> Option<SolverReport> {

@@ -491,28 +491,6 @@ impl<R: Real> Integrator<R> for Xpbd<R> {
         Finite::Unchecked
     }
 
-    fn velocity(&mut self, _sys: &mut System<R>, state: &State<R>, _dt: R, out: &mut [Vec3<R>]) {
-        out.copy_from_slice(&state.v);
-    }
-
-    fn add_velocity(&mut self, state: &mut State<R>, i: usize, dv: Vec3<R>, _dt: R) {
-        state.v[i] += dv;
-    }
-
-    fn teleport(&mut self, state: &mut State<R>, i: usize, d: Vec3<R>) {
-        state.x[i] += d;
-    }
-
-    fn change_dt(
-        &mut self,
-        _sys: &mut System<R>,
-        _state: &mut State<R>,
-        _old: R,
-        _new: R,
-    ) -> Result<()> {
-        Ok(())
-    }
-
     fn constraints(&self) -> Option<&dyn SpringConstraints<R>> {
         Some(self)
     }
