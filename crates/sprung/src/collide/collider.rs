@@ -10,7 +10,9 @@ use crate::forces::interpolate;
 /// Restitution and Coulomb friction of a contact.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Material {
-    /// Restitution e in [0, 1]: the normal velocity after a hit is −e times the one before.
+    /// Restitution e in [0, 1]: after a hit the particle leaves the surface at e·v_c, where
+    /// v_c is the speed at which it reached the surface (physics.md §5.5); with no
+    /// acceleration along the normal, v_c is the approach speed.
     pub restitution: f64,
     /// Static friction μ_s >= 0: a tangential speed up to μ_s·Δv_n is stopped.
     pub static_friction: f64,
