@@ -49,6 +49,11 @@ pub struct Overrides {
     /// Run even when the stability check finds ω·dt >= 2 for an explicit integrator.
     #[arg(long)]
     pub force: bool,
+    /// The energy account (dissipated and injected books, the runaway check): on or off
+    /// (default: the scene's `energy`, itself on by default). Off steps at the speed of
+    /// `sprung bench cloth`; the energy columns then show no dissipated or injected energy.
+    #[arg(long)]
+    pub energy: Option<String>,
 }
 
 #[derive(Subcommand)]

@@ -120,11 +120,11 @@ pub(crate) fn build<R: Real>(scene: &Scene) -> Result<World<R>, SceneError> {
         .finalize::<R>()
         .map_err(|e| at(scene, locate(scene, &layout, &e).as_ref(), &e))?;
     let sim = &scene.simulation;
-    let mut world = World::new(model, state, sim.integrator, sim.dt)
-        .map_err(|e| at(scene, Some(&locs.dt), &e))?;
-    world
-        .set_damping(sim.damping)
+    sim.damping
+        .validate()
         .map_err(|e| at(scene, Some(&locs.damping), &e))?;
+    let mut world = World::with_settings(model, state, sim.integrator, sim.step_settings())
+        .map_err(|e| at(scene, Some(&locs.dt), &e))?;
     if sim.integrator == sprung::IntegratorKind::Xpbd {
         let s = {
             let springs: Vec<Option<f64>> = scene.springs.iter().map(|s| s.compliance).collect();

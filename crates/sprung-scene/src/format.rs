@@ -52,9 +52,24 @@ pub struct Simulation {
     pub precision: Precision,
     /// Velocity damping (`VelocityDamping::None` when not given).
     pub damping: VelocityDamping,
+    /// Whether the energy account is kept (`energy = "on"`, the default, or `"off"`):
+    /// [`sprung::StepSettings::energy_tracking`].
+    pub energy_tracking: bool,
 }
 
 impl Simulation {
+    /// The settings the world steps with: dt, damping and energy tracking from the table,
+    /// every other one `sprung::StepSettings`'s default.
+    #[must_use]
+    pub fn step_settings(&self) -> sprung::StepSettings {
+        sprung::StepSettings {
+            dt: self.dt,
+            damping: self.damping,
+            energy_tracking: self.energy_tracking,
+            ..sprung::StepSettings::default()
+        }
+    }
+
     /// Simulated time of the whole run, seconds: `steps · dt`.
     #[must_use]
     pub fn duration(&self) -> f64 {

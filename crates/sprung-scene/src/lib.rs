@@ -21,6 +21,9 @@
 //! duration = 5.0                         # seconds (steps = duration / dt, rounded up); OR steps = 5000
 //! record_every = 10                      # steps between recorded frames, >= 1, default 1
 //! precision = "f64"                      # "f32" | "f64", default "f64"
+//! energy = "on"                          # "on" | "off", default "on": the energy account
+//!                                        # (dissipated and injected books, the runaway check);
+//!                                        # "off" steps as fast as `sprung bench cloth`
 //! damping = { drag = 0.5, model = "exact" }  # optional velocity damping, physics.md §3:
 //!                                        # "exact" (default) v ← v·(1 − drag)^dt, drag in [0, 1)
 //!                                        # "linear" v ← v·(1 − dt·drag), drag >= 0
@@ -257,7 +260,7 @@ pub use control::{EARTH_G, EVENT_TYPES, FORCE_TYPES};
 pub use format::{
     ControlSpec, EventSpec, ForceSpec, Precision, Scene, Simulation, SpringSpec, Target,
 };
-pub use parse::{DEFAULT_RADIUS, MAX_PARTICLES, MAX_STEPS};
+pub use parse::{DEFAULT_RADIUS, ENERGY_NAMES, MAX_PARTICLES, MAX_STEPS};
 pub use rigid::{RigidClusterSpec, RigidClusters};
 pub use soft::{
     FAMILY_KEYS, HairSpec, LATTICE_FACES, LimitSpec, PressureSpec, SOFT_BODY_TYPES, SoftBodies,

@@ -35,7 +35,7 @@ const TOP_KEYS: [&str; 14] = [
     "attachments",
     "rigid_clusters",
 ];
-const SIM_KEYS: [&str; 11] = [
+const SIM_KEYS: [&str; 12] = [
     "integrator",
     "dt",
     "duration",
@@ -47,7 +47,10 @@ const SIM_KEYS: [&str; 11] = [
     "substeps",
     "iterations",
     "tethers",
+    "energy",
 ];
+/// The values of `[simulation] energy`.
+pub const ENERGY_NAMES: [&str; 2] = ["on", "off"];
 const PARTICLE_KEYS: [&str; 6] = ["x", "v", "mass", "radius", "pinned", "charge"];
 const SPRING_KEYS: [&str; 6] = [
     "a",
@@ -275,6 +278,9 @@ fn simulation(t: &Table, locs: &mut Locs) -> Res<Simulation> {
             damping
         }
     };
+    let energy_tracking = t.or("energy", true, |i| {
+        Ok(i.one_of("energy setting", &ENERGY_NAMES)? == "on")
+    })?;
     Ok(Simulation {
         integrator,
         xpbd,
@@ -283,6 +289,7 @@ fn simulation(t: &Table, locs: &mut Locs) -> Res<Simulation> {
         record_every,
         precision,
         damping,
+        energy_tracking,
     })
 }
 

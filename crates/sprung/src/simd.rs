@@ -131,6 +131,8 @@ pub(crate) trait Wide:
     /// The vectors `(x[q], y[q], z[q])` to `out[3q..3q + 3]`, q < LANES. Panics when `out`
     /// is shorter than `3 · LANES`.
     fn store3(f: [Self; 3], out: &mut [Self::R]);
+    /// Lane q to `out[q]`, q < LANES. Panics when `out` is shorter.
+    fn store(self, out: &mut [Self::R]);
     /// Square root, correctly rounded.
     #[must_use]
     fn sqrt(self) -> Self;
@@ -206,6 +208,10 @@ impl<R: Real, const N: usize> Wide for Lanes<R, N> {
                 out[3 * q + c] = f[c].0[q];
             }
         }
+    }
+    #[inline(always)]
+    fn store(self, out: &mut [R]) {
+        out[..N].copy_from_slice(&self.0);
     }
     #[inline(always)]
     fn sqrt(self) -> Self {

@@ -71,19 +71,34 @@ mod energy;
 mod events;
 mod post;
 mod runaway;
+mod settings;
 
 use energy::EnergyAccount;
+pub use settings::{DEFAULT_DT, StepSettings};
 
 impl<R: Real> World<R> {
     /// A world stepping `model` from `state` (whole-step velocities) with `integrator` and
-    /// fixed step `dt` seconds. The model's springs are its first force.
+    /// fixed step `dt` seconds, every other setting the default ([`StepSettings`]). The
+    /// model's springs are its first force.
     pub fn new(
         model: Model<R>,
         state: State<R>,
         integrator: IntegratorKind,
         dt: f64,
     ) -> Result<Self> {
-        positive("dt", dt)?;
+        Self::with_settings(model, state, integrator, StepSettings::with_dt(dt))
+    }
+
+    /// A world stepping `model` from `state` (whole-step velocities) with `integrator` and
+    /// `settings` (checked first). The model's springs are its first force.
+    pub fn with_settings(
+        model: Model<R>,
+        state: State<R>,
+        integrator: IntegratorKind,
+        settings: StepSettings,
+    ) -> Result<Self> {
+        settings.validate()?;
+        let dt = settings.dt;
         // The model's fields are public: what the step relies on (array lengths, spring ends
         // inside the particles, finite parameters) is checked again, and the plan derived
         // from the springs is rebuilt below, as a user may have changed them since it was made.
@@ -107,20 +122,24 @@ impl<R: Real> World<R> {
             control: Control::default(),
             integrator: integrator.create::<R>(),
             dt,
-            damping: VelocityDamping::None,
+            damping: settings.damping,
             steps: 0,
             evaluations: 0,
-            track_energy: true,
+            track_energy: settings.energy_tracking,
             energy: EnergyAccount::default(),
             v_whole: Vec::new(),
             x_before: Vec::new(),
             time_origin: 0.0,
             steps_at_origin: 0,
             post: post::PostStep::default(),
-            fused: true,
-            solver: SolverSettings::default(),
-            runaway: runaway::Runaway::default(),
+            fused: settings.fused,
+            solver: settings.solver,
+            runaway: runaway::Runaway::new(settings.runaway),
         };
+        w.integrator.set_solver(w.solver);
+        if let Some(c) = w.integrator.constraints_mut() {
+            c.set_energy_tracking(w.track_energy);
+        }
         w.time_origin = w.state.t;
         w.restart_from_whole_step();
         Ok(w)
@@ -128,6 +147,7 @@ impl<R: Real> World<R> {
 
     /// Adds a force (gravity, drag, …) after those already there.
     pub fn add_force(&mut self, force: Box<dyn Force<R>>) {
+        self.settle_books();
         let v = self.velocities();
         self.forces.push(force);
         self.state.v = v;
@@ -137,6 +157,7 @@ impl<R: Real> World<R> {
     /// Adds a control force; its particles must exist.
     pub fn add_control_force(&mut self, force: ControlForce<R>) -> Result<()> {
         self.check_particles("control force", &force.particles)?;
+        self.settle_books();
         let v = self.velocities();
         self.control.forces.push(force);
         self.state.v = v;
@@ -162,8 +183,9 @@ impl<R: Real> World<R> {
     /// Turns energy bookkeeping (dissipated and injected energy) on or off; off saves a few
     /// passes per step in benchmarks.
     pub fn set_energy_tracking(&mut self, on: bool) {
+        self.settle_books();
         self.track_energy = on;
-        self.energy.rates = None;
+        self.energy.invalidate();
         if let Some(c) = self.integrator.constraints_mut() {
             c.set_energy_tracking(on);
         }
@@ -176,11 +198,9 @@ impl<R: Real> World<R> {
         // (Before the rates: whether the total cached at the last step is still valid is
         // known from them.)
         let numerical = self.numerical_begin();
-        let rates_before = if self.track_energy {
-            Some(self.current_rates())
-        } else {
-            None
-        };
+        // The powers at the start of the step: known, or (the fused step) the springs' from
+        // the step's own force pass and the other forces' now, or computed now.
+        let books = self.books_begin();
 
         self.runaway_begin();
         self.post_begin_step();
@@ -188,7 +208,8 @@ impl<R: Real> World<R> {
         let finite = self
             .integrator
             .step(&mut system!(self), &mut self.state, dt, R::lit(c));
-        self.energy.rates = None;
+        let rates_before = self.books_after_integrate(books);
+        self.energy.invalidate();
         // 2. Advance time.
         self.steps += 1;
         self.state.t = self.steps_time();
@@ -207,13 +228,23 @@ impl<R: Real> World<R> {
             if let Some(c) = self.integrator.constraints_mut() {
                 self.energy.dissipated += c.take_dissipated();
             }
-            let (d1, p1) = self.current_rates();
-            self.energy.dissipated += 0.5 * self.dt * (d0 + d1);
-            self.energy.injected += 0.5 * self.dt * (p0 + p1);
-            if c < 1.0 {
-                // The step scaled velocities by c: KE_before = KE_after / c².
+            let h = 0.5 * self.dt;
+            self.energy.dissipated += h * d0;
+            self.energy.injected += h * p0;
+            let ke = if self.books_in_pass() {
+                // The powers at the end are those at the start of the next step, which its
+                // force pass sums: booked then (or when asked, `settle_books`).
+                self.energy.pending = h;
+                (c < 1.0).then(|| self.kinetic_energy_of(&self.state.v))
+            } else {
+                let (d1, p1) = self.current_rates();
+                self.energy.dissipated += h * d1;
+                self.energy.injected += h * p1;
                 // (`current_rates` has just filled `v_whole`.)
-                let ke = self.kinetic_energy_of(&self.v_whole);
+                (c < 1.0).then(|| self.kinetic_energy_of(&self.v_whole))
+            };
+            if let Some(ke) = ke {
+                // The step scaled velocities by c: KE_before = KE_after / c².
                 self.energy.dissipated += ke * (1.0 / (c * c) - 1.0);
             }
         }
@@ -273,6 +304,7 @@ impl<R: Real> World<R> {
     /// Changes the fixed step, keeping positions and velocities (physics.md §2).
     pub fn set_dt(&mut self, dt: f64) -> Result<()> {
         positive("dt", dt)?;
+        self.settle_books();
         let (old, new) = (R::lit(self.dt), R::lit(dt));
         self.integrator
             .change_dt(&mut system!(self), &mut self.state, old, new)?;
@@ -284,6 +316,7 @@ impl<R: Real> World<R> {
 
     /// Switches integrator, keeping positions and whole-step velocities.
     pub fn set_integrator(&mut self, kind: IntegratorKind) {
+        self.settle_books();
         let v = self.velocities();
         self.integrator = kind.create::<R>();
         self.integrator.set_solver(self.solver);
@@ -299,6 +332,7 @@ impl<R: Real> World<R> {
     /// gives the default settings).
     pub fn set_xpbd(&mut self, settings: crate::xpbd::XpbdSettings) -> Result<()> {
         settings.validate(self.model.springs.len())?;
+        self.settle_books();
         let v = self.velocities();
         self.integrator = Box::new(crate::xpbd::Xpbd::new(settings));
         self.integrator
@@ -313,6 +347,7 @@ impl<R: Real> World<R> {
     /// Reverses time: flips the whole-step velocities and rebuilds the integrator's state
     /// from them (physics.md §2: re-stagger leapfrog, rebuild verlet's p_old).
     pub fn reverse(&mut self) {
+        self.settle_books();
         let mut v = self.velocities();
         for vi in &mut v {
             *vi = -*vi;
@@ -493,7 +528,7 @@ impl<R: Real> World<R> {
         let dt = R::lit(self.dt);
         self.integrator
             .start(&mut system!(self), &mut self.state, dt);
-        self.energy.rates = None;
+        self.energy.invalidate();
     }
 
     fn check_finite(&self) -> Result<()> {

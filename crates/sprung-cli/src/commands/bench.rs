@@ -14,7 +14,9 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 use sprung::forces::Gravity;
-use sprung::{ClothDesc, IntegratorKind, ModelBuilder, Real, SpringParams, Vector3, World};
+use sprung::{
+    ClothDesc, IntegratorKind, ModelBuilder, Real, SpringParams, StepSettings, Vector3, World,
+};
 
 use std::process::ExitCode;
 
@@ -84,6 +86,11 @@ pub struct BenchArgs {
     /// Run the generic step (forces, then the integrator) instead of the fused one.
     #[arg(long)]
     pub generic: bool,
+    /// The energy account (dissipated and injected books, the runaway check), `on` or
+    /// `off`: off by default, the benchmark's setting; `on` is what `sprung run` does
+    /// unless the scene says `energy = "off"`.
+    #[arg(long, default_value = "off")]
+    pub energy: String,
     /// Skip the stream-triad bandwidth measurement.
     #[arg(long)]
     pub no_stream: bool,
@@ -108,6 +115,8 @@ pub struct BenchRow {
     precision: String,
     integrator: String,
     fused: bool,
+    /// Whether the energy account was kept (`--energy`).
+    energy: bool,
     /// The SIMD level the spring sum ran at (`SPRUNG_SIMD` picks one).
     simd: String,
     first_step_ms: f64,
@@ -151,6 +160,7 @@ pub fn run(args: &BenchArgs, quiet: bool) -> Result<ExitCode, String> {
         return Err("--steps must be at least 2 (the first step is timed apart)".to_string());
     }
     let kind = IntegratorKind::from_name(&args.integrator).map_err(|e| e.to_string())?;
+    super::on_off("--energy", &args.energy)?;
     let mut rows = Vec::new();
     for &n in &args.n {
         if !quiet && !args.json {
@@ -219,10 +229,14 @@ fn cloth_run<R: Real>(
     })
     .map_err(|e| e.to_string())?;
     let (model, state) = b.finalize::<R>().map_err(|e| e.to_string())?;
-    let mut w = World::new(model, state, kind, args.dt).map_err(|e| e.to_string())?;
+    let settings = StepSettings {
+        dt: args.dt,
+        energy_tracking: super::on_off("--energy", &args.energy)?,
+        fused: !args.generic,
+        ..StepSettings::default()
+    };
+    let mut w = World::with_settings(model, state, kind, settings).map_err(|e| e.to_string())?;
     w.add_force(Box::new(Gravity::new([0.0, -args.gravity, 0.0])));
-    w.set_energy_tracking(false);
-    w.set_fused_step(!args.generic);
     let peak_build = rss_bytes("VmHWM");
     reset_peak_rss();
     let corners = [(n - 1) * n, n * n - 1];
@@ -249,11 +263,7 @@ fn cloth_run<R: Real>(
     let sec = rest / (args.steps - 1) as f64;
     let bytes = bytes_per_step(particles, springs, size_of::<R>());
     // Both Eulers take the fused pass (`FusedUpdate`); the other integrators the generic one.
-    let fused = !args.generic
-        && matches!(
-            kind,
-            IntegratorKind::SymplecticEuler | IntegratorKind::Euler
-        );
+    let fused = !args.generic && kind.is_fused();
     Ok(BenchRow {
         engine: "sprung",
         version: env!("CARGO_PKG_VERSION").to_string(),
@@ -268,6 +278,7 @@ fn cloth_run<R: Real>(
         precision: args.precision.clone(),
         integrator: kind.name().to_string(),
         fused,
+        energy: settings.energy_tracking,
         simd: sprung::simd_level_name().to_string(),
         first_step_ms: first * 1e3,
         spring_evals_per_s: springs as f64 / sec,
@@ -362,12 +373,13 @@ fn print_table(out: &mut impl Write, rows: &[BenchRow]) -> std::io::Result<()> {
     if let Some(r) = rows.first() {
         writeln!(
             out,
-            "sprung bench cloth: {} {}, {} thread(s), {} steps, {} step, {} SIMD",
+            "sprung bench cloth: {} {}, {} thread(s), {} steps, {} step, energy {}, {} SIMD",
             r.precision,
             r.integrator,
             r.threads,
             r.steps,
             if r.fused { "fused" } else { "generic" },
+            if r.energy { "on" } else { "off" },
             r.simd
         )?;
     }

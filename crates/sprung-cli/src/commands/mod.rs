@@ -91,6 +91,8 @@ pub struct Resolved {
     pub precision: Precision,
     /// Run even when the stability check says an explicit step blows up.
     pub force: bool,
+    /// Keep the energy account (the scene's `energy`, or `--energy`).
+    pub energy_tracking: bool,
 }
 
 pub fn resolve(scene: &Scene, o: &Overrides) -> Result<Resolved, String> {
@@ -137,6 +139,10 @@ pub fn resolve(scene: &Scene, o: &Overrides) -> Result<Resolved, String> {
             ));
         }
     };
+    let energy_tracking = match o.energy.as_deref() {
+        None => sim.energy_tracking,
+        Some(e) => on_off("--energy", e)?,
+    };
     Ok(Resolved {
         integrator,
         dt,
@@ -144,7 +150,21 @@ pub fn resolve(scene: &Scene, o: &Overrides) -> Result<Resolved, String> {
         record_every,
         precision,
         force: o.force,
+        energy_tracking,
     })
+}
+
+/// `on` or `off` given to `flag`, as a bool; an error naming the flag and both values
+/// otherwise.
+pub fn on_off(flag: &str, value: &str) -> Result<bool, String> {
+    match value {
+        "on" => Ok(true),
+        "off" => Ok(false),
+        other => Err(format!(
+            "{flag}: unknown value '{other}'; expected one of: {}",
+            sprung_scene::ENERGY_NAMES.join(", ")
+        )),
+    }
 }
 
 /// The stability check of the run (stability.rs): refuses an explicit step with
@@ -184,6 +204,9 @@ fn execute_in<R: Real>(scene: &Scene, r: &Resolved, quiet: bool) -> Result<Outco
     }
     if world.dt() != r.dt {
         world.set_dt(r.dt).map_err(|e| e.to_string())?;
+    }
+    if world.settings().energy_tracking != r.energy_tracking {
+        world.set_energy_tracking(r.energy_tracking);
     }
     check_stability(&world, r)?;
     crate::sim::check_memory(

@@ -13,3 +13,4 @@ mod fuzz;
 mod physics_keys;
 mod physics_scenes;
 mod scenes;
+mod settings_keys;

@@ -22,7 +22,7 @@ pub use control::{ControlForce, ControlProfile, ParticleClosure, interpolate};
 pub use drag::Drag;
 pub use gravity::Gravity;
 pub use pressure::{Ambient, Pressure, enclosed_volume};
-pub use springs::SpringForces;
+pub use springs::{SpringEnergy, SpringForces};
 
 pub use air_drag::AirDrag;
 pub use buoyancy::Buoyancy;

@@ -129,6 +129,18 @@ impl IntegratorKind {
         )
     }
 
+    /// Whether its step is the fused pass (`System::fused_step`: the spring sum and the
+    /// particle update in one pass over each chunk) when the fused step is on: symplectic
+    /// Euler and Euler. Their one force evaluation per step is at the state the step starts
+    /// from, fused or not.
+    #[must_use]
+    pub fn is_fused(self) -> bool {
+        matches!(
+            self,
+            IntegratorKind::SymplecticEuler | IntegratorKind::Euler
+        )
+    }
+
     /// Force evaluations per step.
     #[must_use]
     pub fn evaluations_per_step(self) -> u32 {

@@ -203,6 +203,12 @@ impl Wide for Avx2F32 {
         }
     }
     #[inline(always)]
+    fn store(self, out: &mut [f32]) {
+        let out = &mut out[..8];
+        // SAFETY: AVX2 (a value of this type exists); out holds the eight f32 written.
+        unsafe { _mm256_storeu_ps(out.as_mut_ptr(), self.0) }
+    }
+    #[inline(always)]
     fn sqrt(self) -> Self {
         // SAFETY: AVX2 (a value of this type exists).
         unsafe { Self(_mm256_sqrt_ps(self.0)) }
@@ -372,6 +378,12 @@ impl Wide for Avx512F32 {
         }
     }
     #[inline(always)]
+    fn store(self, out: &mut [f32]) {
+        let out = &mut out[..16];
+        // SAFETY: AVX-512F (a value of this type exists); out holds the sixteen f32 written.
+        unsafe { _mm512_storeu_ps(out.as_mut_ptr(), self.0) }
+    }
+    #[inline(always)]
     fn sqrt(self) -> Self {
         // SAFETY: AVX-512F (a value of this type exists).
         unsafe { Self(_mm512_sqrt_ps(self.0)) }
@@ -464,6 +476,12 @@ impl Wide for Avx512F64 {
                 _mm512_storeu_pd(p.add(8 * q), r);
             }
         }
+    }
+    #[inline(always)]
+    fn store(self, out: &mut [f64]) {
+        let out = &mut out[..8];
+        // SAFETY: AVX-512F (a value of this type exists); out holds the eight f64 written.
+        unsafe { _mm512_storeu_pd(out.as_mut_ptr(), self.0) }
     }
     #[inline(always)]
     fn sqrt(self) -> Self {

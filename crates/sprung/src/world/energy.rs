@@ -3,10 +3,11 @@
 
 use super::World;
 use crate::energy::EnergyReport;
-use crate::forces::{Force, ForceContext, SpringForces};
+use crate::forces::{Force, ForceContext, SpringEnergy, SpringForces};
 use crate::integrators::IntegratorKind;
 use crate::parallel;
 use crate::real::{Real, Vec3, Vector3};
+use crate::state::VelocityLayout;
 
 /// Energy bookkeeping between steps.
 #[derive(Clone, Debug, Default)]
@@ -23,6 +24,40 @@ pub(super) struct EnergyAccount {
     /// Energy the integrator itself removed so far (implicit Euler), joules; part of
     /// `dissipated` (or, where negative, of `injected`).
     pub(super) numerical: f64,
+    /// The springs' potential and damping power at the current state, if known (valid
+    /// while `rates` would be).
+    pub(super) springs: Option<SpringEnergy>,
+    /// Seconds by which the powers at the current state are still to be multiplied and
+    /// booked (half the last step, when its end was left to the next force pass), else 0.
+    pub(super) pending: f64,
+}
+
+impl EnergyAccount {
+    /// Forgets what is known of the current state (it changed).
+    pub(super) fn invalidate(&mut self) {
+        self.rates = None;
+        self.springs = None;
+    }
+
+    /// Books the pending half step with the powers `(d, p)` at the current state.
+    fn settle_with(&mut self, (d, p): (f64, f64)) {
+        if self.pending != 0.0 {
+            self.dissipated += self.pending * d;
+            self.injected += self.pending * p;
+            self.pending = 0.0;
+        }
+    }
+}
+
+/// The powers at the start of a step, as `World::books_begin` found them.
+#[derive(Clone, Copy, Debug)]
+pub(super) enum BooksBefore {
+    /// Energy is not tracked.
+    Off,
+    /// Known: (dissipation, input) power, watts.
+    Known((f64, f64)),
+    /// The other forces' powers; the springs' come from the step's force pass.
+    InPass((f64, f64)),
 }
 
 impl<R: Real> World<R> {
@@ -40,16 +75,24 @@ impl<R: Real> World<R> {
 
     /// The energy now: kinetic, potentials by name, total, dissipated and injected so far.
     pub fn energy(&mut self) -> EnergyReport {
+        self.settle_books();
         let kinetic = self.kinetic_energy_of_whole_step();
+        let springs = self.spring_energy_now();
         let ctx = ForceContext {
             model: &self.model,
             t: self.state.t,
             x: &self.state.x,
             v: &self.v_whole,
         };
+        let constrained = self.integrator.constraints();
         let mut potential: Vec<(String, f64)> = Vec::new();
         for f in &self.forces {
-            if let Some(u) = self.potential_of(&**f, &ctx) {
+            let u = match (is_springs(&**f), constrained) {
+                (true, Some(c)) => Some(c.potential(ctx.x)),
+                (true, None) => Some(springs.potential),
+                (false, _) => f.potential_energy(&ctx),
+            };
+            if let Some(u) = u {
                 match potential.iter_mut().find(|(n, _)| n == f.name()) {
                     Some((_, e)) => *e += u,
                     None => potential.push((f.name().to_string(), u)),
@@ -106,10 +149,7 @@ impl<R: Real> World<R> {
 
     /// Fills `v_whole` and returns ½·Σ m|v|² over moving particles.
     pub(super) fn kinetic_energy_of_whole_step(&mut self) -> f64 {
-        let mut buf = std::mem::take(&mut self.v_whole);
-        buf.resize(self.state.len(), Vec3::<R>::ZERO);
-        self.velocities_into(&mut buf);
-        self.v_whole = buf;
+        self.fill_whole_step_velocities();
         self.kinetic_energy_of(&self.v_whole)
     }
 
@@ -153,30 +193,134 @@ impl<R: Real> World<R> {
         if let Some(r) = self.energy.rates {
             return r;
         }
-        self.kinetic_energy_of_whole_step();
+        self.fill_whole_step_velocities();
+        // Springs solved as constraints book their damping with the solver's losses.
+        let springs = if self.integrator.constraints().is_some() {
+            0.0
+        } else {
+            self.spring_energy_now().dissipation
+        };
+        let (d, p) = self.other_rates(&self.v_whole);
+        let r = (springs + d, p);
+        self.energy.rates = Some(r);
+        r
+    }
+
+    /// The (dissipation, input) power of every force but the springs, and of the control
+    /// forces, at the current positions and whole-step velocities `v`, watts.
+    fn other_rates(&self, v: &[Vec3<R>]) -> (f64, f64) {
         let ctx = ForceContext {
             model: &self.model,
             t: self.state.t,
             x: &self.state.x,
-            v: &self.v_whole,
+            v,
         };
-        let mut d = 0.0;
-        let mut p = 0.0;
-        // Springs solved as constraints book their damping with the solver's losses.
-        let constrained = self.integrator.constraints().is_some();
-        for f in self
-            .forces
-            .iter()
-            .filter(|f| !(constrained && is_springs(&***f)))
-        {
+        let (mut d, mut p) = (0.0, 0.0);
+        for f in self.forces.iter().filter(|f| !is_springs(&***f)) {
             d += f.dissipation(&ctx);
             p += f.input_power(&ctx);
         }
         for f in &self.control.forces {
             p += f.input_power(&ctx);
         }
-        self.energy.rates = Some((d, p));
         (d, p)
+    }
+
+    /// Puts the whole-step velocities at the current time into `v_whole`.
+    fn fill_whole_step_velocities(&mut self) {
+        let mut buf = std::mem::take(&mut self.v_whole);
+        buf.resize(self.state.len(), Vec3::<R>::ZERO);
+        self.velocities_into(&mut buf);
+        self.v_whole = buf;
+    }
+
+    /// The springs' potential and damping power at the current state (one pass of the
+    /// spring kernels with their books on, kept until the state changes); needs `v_whole`
+    /// filled.
+    fn spring_energy_now(&mut self) -> SpringEnergy {
+        if let Some(e) = self.energy.springs {
+            return e;
+        }
+        let (model, x, v) = (&self.model, &self.state.x, &self.v_whole);
+        let mut e = SpringEnergy::default();
+        for f in self.forces.iter_mut() {
+            if let Some(s) = f.spring_forces() {
+                e = e.plus(s.energy(model, x, v));
+            }
+        }
+        self.energy.springs = Some(e);
+        e
+    }
+
+    /// Whether this step's force pass sums the springs' powers at the state it starts
+    /// from: energy tracked, an integrator whose one evaluation per step is at the start
+    /// of the step with whole-step velocities (the Euler pair, fused or not), the model's
+    /// springs one force, not solved as constraints.
+    pub(super) fn books_in_pass(&self) -> bool {
+        self.track_energy
+            && self.integrator.kind().is_fused()
+            && self.state.layout == VelocityLayout::WholeStep
+            && self.integrator.constraints().is_none()
+            && self.forces.iter().filter(|f| is_springs(&***f)).count() == 1
+    }
+
+    /// Before a step: books the pending half of the last step where the powers now are
+    /// known, and says where this step's starting powers come from.
+    pub(super) fn books_begin(&mut self) -> BooksBefore {
+        let in_pass = self.books_in_pass();
+        let book = in_pass && self.energy.rates.is_none();
+        for f in self.forces.iter_mut() {
+            if let Some(s) = f.spring_forces() {
+                s.set_books(book);
+            }
+        }
+        if !self.track_energy {
+            return BooksBefore::Off;
+        }
+        match self.energy.rates {
+            Some(r) => {
+                self.energy.settle_with(r);
+                BooksBefore::Known(r)
+            }
+            None if in_pass => BooksBefore::InPass(self.other_rates(&self.state.v)),
+            None => {
+                let r = self.current_rates();
+                self.energy.settle_with(r);
+                BooksBefore::Known(r)
+            }
+        }
+    }
+
+    /// After integrating: the powers at the start of the step, with the springs' from the
+    /// force pass when it summed them (and the pending half of the last step booked with
+    /// them).
+    pub(super) fn books_after_integrate(&mut self, before: BooksBefore) -> Option<(f64, f64)> {
+        let mut booked = None;
+        for f in self.forces.iter_mut() {
+            if let Some(s) = f.spring_forces() {
+                booked = s.take_booked();
+            }
+        }
+        match before {
+            BooksBefore::Off => None,
+            BooksBefore::Known(r) => Some(r),
+            BooksBefore::InPass((d, p)) => {
+                let springs = booked.expect("the fused step's force pass books the springs");
+                let r = (d + springs.dissipation, p);
+                self.energy.settle_with(r);
+                Some(r)
+            }
+        }
+    }
+
+    /// Books the half step left pending by the last step (the powers at the current state,
+    /// computed now), so that the books are complete before they are read or the state or
+    /// the forces change.
+    pub(super) fn settle_books(&mut self) {
+        if self.energy.pending != 0.0 {
+            let r = self.current_rates();
+            self.energy.settle_with(r);
+        }
     }
 }
 

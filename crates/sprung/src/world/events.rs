@@ -146,7 +146,7 @@ impl<R: Real> World<R> {
                 }
             }
         }
-        self.energy.rates = None;
+        self.energy.invalidate();
         if let Some(e0) = before {
             let e1 = self.energy().total;
             self.energy.injected += e1 - e0;

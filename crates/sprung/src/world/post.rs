@@ -264,7 +264,7 @@ impl<R: Real> World<R> {
             any = true;
         }
         if any {
-            self.energy.rates = None;
+            self.energy.invalidate();
         }
     }
 
@@ -482,7 +482,7 @@ impl<R: Real> World<R> {
             // Creep moves rest lengths by a little each step: the integrator keeps its last
             // evaluation, and the next one sees the new rest lengths.
             self.energy.dissipated += lost;
-            self.energy.rates = None;
+            self.energy.invalidate();
         }
         if let Some(v) = v {
             self.set_whole_step(None, v);

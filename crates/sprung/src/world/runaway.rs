@@ -18,12 +18,10 @@ pub(super) struct Runaway {
     start: Option<Start>,
 }
 
-impl Default for Runaway {
-    fn default() -> Self {
-        Self {
-            check: Some(RunawayCheck::default()),
-            start: None,
-        }
+impl Runaway {
+    /// The check with these settings (`None`: off), before its start is taken.
+    pub(super) fn new(check: Option<RunawayCheck>) -> Self {
+        Self { check, start: None }
     }
 }
 

@@ -15,6 +15,7 @@ mod damping;
 mod determinism;
 mod discontinuities;
 mod energy;
+mod energy_books;
 mod errors;
 mod fixed_step;
 mod forces_charges;

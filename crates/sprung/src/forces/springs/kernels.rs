@@ -1,6 +1,7 @@
 //! The sums inside one chunk (segments from contiguous loads, gathered springs, the crossing
 //! springs' share) and the one spring expression they all follow, [`spring_force`].
 
+use super::books::{Books, EnergyLanes, NoBooks, SpringEnergy};
 use crate::model::Springs;
 use crate::real::{Precision, Real, Vec3, Vector3};
 use crate::simd::{Lanes, Simd, Wide};
@@ -12,7 +13,10 @@ pub(super) const LANES: usize = 8;
 /// Force on the `a` ends of [`Wide::LANES`] springs whose ends are `d` = x_b − x_a apart and
 /// separate at `u` = v_b − v_a (x, y, z; physics.md §4); zero where the ends coincide (never
 /// a NaN). Every spring force in sprung is this expression, at one width or another, so the
-/// bits do not depend on which loop, or which SIMD level, computed it.
+/// bits do not depend on which loop, or which SIMD level, computed it. Second, the springs'
+/// doubled potential k(|d| − ℓ)² and damping power k_D·(d̂·u)² (zero where the ends coincide), from
+/// the same stretch and rate as the force, for the energy books (books.rs); a caller that
+/// does not use them does not compute them (they are dead code to the compiler).
 #[inline(always)]
 pub(super) fn spring_force<W: Wide>(
     isa: W::Isa,
@@ -21,25 +25,31 @@ pub(super) fn spring_force<W: Wide>(
     k: W,
     rest: W,
     kd: W,
-) -> [W; 3] {
+) -> ([W; 3], [W; 2]) {
     let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
     let inv = W::splat(isa, <W::R as num_traits::One>::one()) / len;
     let n = [d[0] * inv, d[1] * inv, d[2] * inv];
-    let mag = k * (len - rest) + kd * (n[0] * u[0] + n[1] * u[1] + n[2] * u[2]);
+    let stretch = len - rest;
+    let rate = n[0] * u[0] + n[1] * u[1] + n[2] * u[2];
+    let (elastic, damping) = (k * stretch, kd * rate);
+    let mag = elastic + damping;
     let ok = len.gt(W::splat(
         isa,
         <W::R as num_traits::Float>::min_positive_value(),
     ));
-    [
+    let energy = [elastic * stretch, (damping * rate).or_zero(ok)];
+    let f = [
         (n[0] * mag).or_zero(ok),
         (n[1] * mag).or_zero(ok),
         (n[2] * mag).or_zero(ok),
-    ]
+    ];
+    (f, energy)
 }
 
 /// Force of a spring on its `a` end, from its ends' positions and velocities: [`spring_force`]
 /// one lane wide.
 #[inline(always)]
+#[cfg(test)]
 pub(super) fn force_between<R: Real>(
     xa: Vec3<R>,
     xb: Vec3<R>,
@@ -49,9 +59,26 @@ pub(super) fn force_between<R: Real>(
     rest: R,
     kd: R,
 ) -> Vec3<R> {
+    force_between_booked(xa, xb, va, vb, (k, rest, kd), &mut NoBooks, 0)
+}
+
+/// [`force_between`], booking the spring as spring `q` of its run.
+#[inline(always)]
+pub(super) fn force_between_booked<R: Real, B: Books<R>>(
+    xa: Vec3<R>,
+    xb: Vec3<R>,
+    va: Vec3<R>,
+    vb: Vec3<R>,
+    (k, rest, kd): (R, R, R),
+    books: &mut B,
+    q: usize,
+) -> Vec3<R> {
     let one = |c: R| Lanes([c]);
     let (d, dv) = ((xb - xa).to_array(), (vb - va).to_array());
-    let f = spring_force((), d.map(one), dv.map(one), one(k), one(rest), one(kd));
+    let (f, e) = spring_force((), d.map(one), dv.map(one), one(k), one(rest), one(kd));
+    if B::ON {
+        books.add(q, e[0], e[1]);
+    }
     Vec3::<R>::new(f[0].0[0], f[1].0[0], f[2].0[0])
 }
 
@@ -62,8 +89,9 @@ const SEGMENT_BATCH: usize = 256;
 /// `x`, `v` and `f` are the chunk's slices; `s`: the SIMD level.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-pub(super) fn add_internal<S: Simd, R: Real>(
+pub(super) fn add_internal<S: Simd, R: Real, B: Books<R>>(
     s: S,
+    books: &mut B,
     sp: &Springs<R>,
     plan: &SpringPlan,
     c: usize,
@@ -91,12 +119,12 @@ pub(super) fn add_internal<S: Simd, R: Real>(
             } => {
                 let r = first as usize..(first + len) as usize;
                 let seg = (r, a.into(), b.into(), uniform);
-                add_segment(s, sp, seg, x, v, f, &mut buf);
+                add_segment(s, books, sp, seg, x, v, f, &mut buf);
             }
             PlanItem::Gather { first, len } => {
                 let (ij, rest) = ends.split_at(len as usize);
                 ends = rest;
-                add_gathered(sp, first as usize, ij, x, v, f);
+                add_gathered(books, sp, first as usize, ij, x, v, f);
             }
         }
     }
@@ -109,8 +137,10 @@ pub(super) fn add_internal<S: Simd, R: Real>(
 /// block before has just written, when `b` is close to `a`, and wait on it.) `uniform`:
 /// every spring has the first one's stiffness and damping.
 #[inline(always)]
-fn add_segment<S: Simd, R: Real>(
+#[allow(clippy::too_many_arguments)]
+fn add_segment<S: Simd, R: Real, B: Books<R>>(
     s: S,
+    books: &mut B,
     sp: &Springs<R>,
     (springs, a, b, uniform): (std::ops::Range<usize>, usize, usize, bool),
     x: &[Vec3<R>],
@@ -142,7 +172,7 @@ fn add_segment<S: Simd, R: Real>(
             (&sp.stiffness[r.clone()], &sp.damping[r])
         };
         let (ia, ib) = (a + s0, b + s0);
-        contiguous(s, (xs, vs, ia, ib), (k, l, kd), &mut buf[..3 * m]);
+        contiguous(s, books, (xs, vs, ia, ib), (k, l, kd), &mut buf[..3 * m]);
         let fs: &mut [R] = bytemuck::cast_slice_mut(f);
         for (fc, &bc) in fs[3 * ia..3 * (ia + m)].iter_mut().zip(&buf[..3 * m]) {
             *fc += bc;
@@ -163,60 +193,72 @@ pub(super) type SegParams<'a, R> = (&'a [R], &'a [R], &'a [R]);
 
 /// The forces of a run of `k.len()` springs with consecutive ends on their `a` ends, into
 /// `out[3q..3q + 3]`, from contiguous loads: in blocks of the level's widest type for the
-/// precision, then of eight, then one by one.
+/// precision, then of eight, then one by one. The run's energy goes to `books` (flushed at
+/// its end).
 #[inline(always)]
-pub(super) fn contiguous<S: Simd, R: Real>(
+pub(super) fn contiguous<S: Simd, R: Real, B: Books<R>>(
     s: S,
+    books: &mut B,
     (xs, vs, ia, ib): SegEnds<R>,
     (k, l, kd): SegParams<R>,
     out: &mut [R],
 ) {
+    // The run is booked in the precision it is computed in, then added to `books`.
+    let mut total = SpringEnergy::default();
     match R::PRECISION {
         Precision::F32 => {
             let c = bytemuck::cast_slice::<R, f32>;
-            contiguous_in::<S::F32, S::F32x8>(
-                s.f32(),
-                s.f32x8(),
-                (c(xs), c(vs), ia, ib),
-                (c(k), c(l), c(kd)),
-                bytemuck::cast_slice_mut(out),
-            );
+            let args = ((c(xs), c(vs), ia, ib), (c(k), c(l), c(kd)));
+            let out = bytemuck::cast_slice_mut(out);
+            if B::ON {
+                let mut b = EnergyLanes::<f32>::default();
+                contiguous_in::<S::F32, S::F32x8, _>(s.f32(), s.f32x8(), &mut b, args, out);
+                total = b.finish();
+            } else {
+                contiguous_in::<S::F32, S::F32x8, _>(s.f32(), s.f32x8(), &mut NoBooks, args, out);
+            }
         }
         Precision::F64 => {
             let c = bytemuck::cast_slice::<R, f64>;
-            contiguous_in::<S::F64, S::F64>(
-                s.f64(),
-                s.f64(),
-                (c(xs), c(vs), ia, ib),
-                (c(k), c(l), c(kd)),
-                bytemuck::cast_slice_mut(out),
-            );
+            let args = ((c(xs), c(vs), ia, ib), (c(k), c(l), c(kd)));
+            let out = bytemuck::cast_slice_mut(out);
+            if B::ON {
+                let mut b = EnergyLanes::<f64>::default();
+                contiguous_in::<S::F64, S::F64, _>(s.f64(), s.f64(), &mut b, args, out);
+                total = b.finish();
+            } else {
+                contiguous_in::<S::F64, S::F64, _>(s.f64(), s.f64(), &mut NoBooks, args, out);
+            }
         }
+    }
+    if B::ON {
+        books.add_total(total);
     }
 }
 
 /// [`contiguous`] with its types: blocks of `W`, then of `W8`, then of one lane. A last
 /// partial block is computed ending at the run's end, again over springs already done,
-/// which gives them the same values.
+/// which gives them the same values (not with books on: each spring is booked once).
 #[inline(always)]
-fn contiguous_in<W: Wide, W8: Wide<R = W::R>>(
+fn contiguous_in<W: Wide, W8: Wide<R = W::R>, B: Books<W::R>>(
     w: W::Isa,
     w8: W8::Isa,
-    ends: SegEnds<W::R>,
-    p: SegParams<W::R>,
+    books: &mut B,
+    (ends, p): (SegEnds<W::R>, SegParams<W::R>),
     out: &mut [W::R],
 ) {
     let m = p.0.len();
     let mut q = 0;
-    blocks::<W>(w, ends, p, m, &mut q, out);
-    blocks::<W8>(w8, ends, p, m, &mut q, out);
-    blocks::<Lanes<W::R, 1>>((), ends, p, m, &mut q, out);
+    blocks::<W, B>(w, books, ends, p, m, &mut q, out);
+    blocks::<W8, B>(w8, books, ends, p, m, &mut q, out);
+    blocks::<Lanes<W::R, 1>, B>((), books, ends, p, m, &mut q, out);
 }
 
 /// Springs `*q..m` of a run in blocks of `W` (none when the run is shorter than a block).
 #[inline(always)]
-fn blocks<W: Wide>(
+fn blocks<W: Wide, B: Books<W::R>>(
     isa: W::Isa,
+    books: &mut B,
     ends: SegEnds<W::R>,
     p: SegParams<W::R>,
     m: usize,
@@ -227,39 +269,76 @@ fn blocks<W: Wide>(
     if m < n || *q >= m {
         return;
     }
+    // With books, the energies are summed in registers over the blocks, then booked once.
+    let (q0, zero) = (*q, W::splat(isa, <W::R as num_traits::Zero>::zero()));
+    let mut sum = [zero, zero];
     while *q + n <= m {
-        block::<W>(isa, ends, p, *q, out);
+        let e = block_booked::<W>(isa, ends, p, *q, out);
+        if B::ON {
+            sum = [sum[0] + e[0], sum[1] + e[1]];
+        }
         *q += n;
     }
     if *q < m {
-        block::<W>(isa, ends, p, m - n, out);
+        // The last springs in a block ending at the run's end, over springs already done
+        // (which gives them the same values); only the new ones are booked.
+        let e = block_booked::<W>(isa, ends, p, m - n, out);
+        if B::ON {
+            let skip = n - (m - *q);
+            let lane = W::load(isa, &lane_numbers::<W::R>()[..n]);
+            let new = lane.gt(W::splat(isa, <W::R as Real>::lit(skip as f64 - 0.5)));
+            sum = [sum[0] + e[0].or_zero(new), sum[1] + e[1].or_zero(new)];
+        }
         *q = m;
     }
+    if B::ON {
+        books.add(q0, sum[0], sum[1]);
+    }
+}
+
+/// 0, 1, ..., 15: the lane numbers of the widest type.
+#[inline(always)]
+fn lane_numbers<R: Real>() -> [R; 16] {
+    std::array::from_fn(|l| R::lit(l as f64))
 }
 
 /// The forces of run springs `q..q + W::LANES` into `out[3q..]`.
 #[inline(always)]
 pub(super) fn block<W: Wide>(
     isa: W::Isa,
+    ends: SegEnds<W::R>,
+    p: SegParams<W::R>,
+    q: usize,
+    out: &mut [W::R],
+) {
+    block_booked::<W>(isa, ends, p, q, out);
+}
+
+/// [`block`], returning the springs' energies (potential, damping power).
+#[inline(always)]
+fn block_booked<W: Wide>(
+    isa: W::Isa,
     (xs, vs, ia, ib): SegEnds<W::R>,
     (k, l, kd): SegParams<W::R>,
     q: usize,
     out: &mut [W::R],
-) {
+) -> [W; 2] {
     let (pa, pb) = (3 * (ia + q), 3 * (ib + q));
     let sub = |a: [W; 3], b: [W; 3]| [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
     // Subtracted before the split: both ends are in the same layout.
     let d = W::split3(sub(W::load3(isa, &xs[pa..]), W::load3(isa, &xs[pb..])));
     let u = W::split3(sub(W::load3(isa, &vs[pa..]), W::load3(isa, &vs[pb..])));
     let p = |s: &[W::R]| W::load(isa, &s[q..]);
-    let f = spring_force(isa, d, u, p(k), p(l), p(kd));
+    let (f, e) = spring_force(isa, d, u, p(k), p(l), p(kd));
     W::store3(f, &mut out[3 * q..]);
+    e
 }
 
 /// The forces of [`LANES`] springs from their ends' positions and velocities (gathered) and
 /// parameters.
 #[inline(always)]
-pub(super) fn gathered<R: Real>(
+pub(super) fn gathered<R: Real, B: Books<R>>(
+    (books, q): (&mut B, usize),
     xv: [[Vec3<R>; LANES]; 4],
     k: [R; LANES],
     l: [R; LANES],
@@ -275,7 +354,10 @@ pub(super) fn gathered<R: Real>(
             u[e].0[q] = vv[e];
         }
     }
-    let f = spring_force((), d, u, Lanes(k), Lanes(l), Lanes(kd));
+    let (f, e) = spring_force((), d, u, Lanes(k), Lanes(l), Lanes(kd));
+    if B::ON {
+        books.add(q, e[0], e[1]);
+    }
     std::array::from_fn(|q| Vec3::<R>::new(f[0].0[q], f[1].0[q], f[2].0[q]))
 }
 
@@ -283,7 +365,8 @@ pub(super) fn gathered<R: Real>(
 /// `ends`. [`LANES`] at a time: gather their ends, compute the forces together, then add
 /// them in spring order.
 #[inline(always)]
-pub(super) fn add_gathered<R: Real>(
+pub(super) fn add_gathered<R: Real, B: Books<R>>(
+    books: &mut B,
     sp: &Springs<R>,
     first: usize,
     ij: &[[u16; 2]],
@@ -312,6 +395,7 @@ pub(super) fn add_gathered<R: Real>(
         let end = |s: &[Vec3<R>], e: usize| std::array::from_fn(|q| at(s, blk[q][e]));
         let p = |s: &[R]| -> [R; LANES] { s[t..t + LANES].try_into().expect("LANES springs") };
         let fs = gathered(
+            (&mut *books, t % GATHER_RUN),
             [end(x, 0), end(x, 1), end(v, 0), end(v, 1)],
             p(k),
             p(l),
@@ -338,17 +422,25 @@ pub(super) fn add_gathered<R: Real>(
         // SAFETY: as for `at`.
         unsafe { *f.get_unchecked_mut(cur as usize) += sum };
         t += LANES;
+        if t % GATHER_RUN == 0 {
+            books.flush();
+        }
     }
     for t in t..n {
         let [i, j] = ij[t];
-        let fs = force_between(at(x, i), at(x, j), at(v, i), at(v, j), k[t], l[t], kd[t]);
+        let (xa, xb, va, vb) = (at(x, i), at(x, j), at(v, i), at(v, j));
+        let fs = force_between_booked(xa, xb, va, vb, (k[t], l[t], kd[t]), books, t % GATHER_RUN);
         // SAFETY: as for `at`.
         unsafe {
             *f.get_unchecked_mut(i as usize) += fs;
             *f.get_unchecked_mut(j as usize) -= fs;
         }
     }
+    books.flush();
 }
+
+/// Gathered springs booked as one run before the books are flushed (a multiple of 8).
+const GATHER_RUN: usize = 256;
 
 /// Adds the crossing springs' forces to the chunk's ends of them.
 #[inline(always)]
@@ -372,8 +464,9 @@ const CROSSING_RUN: usize = 8;
 /// chunk boundary) from contiguous loads ([`contiguous`]), the others gathered [`LANES`] at a
 /// time, then one by one.
 #[inline(always)]
-pub(super) fn crossing_block<S: Simd, R: Real>(
+pub(super) fn crossing_block<S: Simd, R: Real, B: Books<R>>(
     s: S,
+    books: &mut B,
     sp: &Springs<R>,
     ids: &[u32],
     x: &[Vec3<R>],
@@ -401,7 +494,13 @@ pub(super) fn crossing_block<S: Simd, R: Real>(
                 &sp.damping[r],
             );
             let ends = (xs, vs, a0 as usize, b0 as usize);
-            contiguous(s, ends, p, bytemuck::cast_slice_mut(&mut out[t..t + n]));
+            contiguous(
+                s,
+                books,
+                ends,
+                p,
+                bytemuck::cast_slice_mut(&mut out[t..t + n]),
+            );
             t += n;
             continue;
         }
@@ -418,17 +517,20 @@ pub(super) fn crossing_block<S: Simd, R: Real>(
             };
             let p = |arr: &[R]| std::array::from_fn(|q| arr[ends(q).0]);
             let fs = gathered(
+                (&mut *books, 0),
                 [g(x, 0), g(x, 1), g(v, 0), g(v, 1)],
                 p(&sp.stiffness),
                 p(&sp.rest_length),
                 p(&sp.damping),
             );
             out[t..t + LANES].copy_from_slice(&fs);
+            books.flush();
             t += LANES;
         } else {
             let (s, a, b) = ends(0);
             let (k, l, kd) = (sp.stiffness[s], sp.rest_length[s], sp.damping[s]);
-            out[t] = force_between(x[a], x[b], v[a], v[b], k, l, kd);
+            out[t] = force_between_booked(x[a], x[b], v[a], v[b], (k, l, kd), books, 0);
+            books.flush();
             t += 1;
         }
     }

@@ -56,6 +56,17 @@ fn jostled<R: Real>() -> (Model<R>, Vec<Vec3<R>>, Vec<Vec3<R>>) {
 
 /// The spring sum chunk by chunk at a SIMD level (which the CPU must have).
 fn sum<R: Real>(model: &Model<R>, x: &[Vec3<R>], v: &[Vec3<R>], at: Level) -> Vec<Vec3<R>> {
+    sum_booked::<R, NoBooks>(model, x, v, at).0
+}
+
+/// [`sum`] with books `B`: the forces and the energy booked (crossing tasks, then chunks).
+fn sum_booked<R: Real, B: Books<R>>(
+    model: &Model<R>,
+    x: &[Vec3<R>],
+    v: &[Vec3<R>],
+    at: Level,
+) -> (Vec<Vec3<R>>, SpringEnergy) {
+    let mut e = SpringEnergy::default();
     let mut sf = SpringForces::<R>::new();
     let plan = model.spring_plan();
     let sp = &model.springs;
@@ -64,7 +75,16 @@ fn sum<R: Real>(model: &Model<R>, x: &[Vec3<R>], v: &[Vec3<R>], at: Level) -> Ve
     sf.crossing.resize(list.len(), Vec3::<R>::ZERO);
     for (c, out) in sf.crossing.chunks_mut(CROSSING_TASK).enumerate() {
         let ids = &list[c * CROSSING_TASK..c * CROSSING_TASK + out.len()];
-        simd::run_at(at, CrossingJob { sp, ids, x, v, out });
+        let books = std::marker::PhantomData::<B>;
+        let job = CrossingJob {
+            sp,
+            ids,
+            x,
+            v,
+            out,
+            books,
+        };
+        e = e.plus(simd::run_at(at, job));
     }
     let mut f = vec![Vec3::<R>::ZERO; x.len()];
     for (c, fc) in f.chunks_mut(PLAN_CHUNK).enumerate() {
@@ -78,10 +98,11 @@ fn sum<R: Real>(model: &Model<R>, x: &[Vec3<R>], v: &[Vec3<R>], at: Level) -> Ve
             v: vc,
             f: fc,
             cross: &sf.crossing,
+            books: std::marker::PhantomData::<B>,
         };
-        simd::run_at(at, job);
+        e = e.plus(simd::run_at(at, job));
     }
-    f
+    (f, e)
 }
 
 fn check<R: Real>(tol: f64) {
@@ -147,6 +168,55 @@ fn check<R: Real>(tol: f64) {
             assert!(bits(&wide) == bits(&got), "{at:?} and portable sums differ");
         }
     }
+    // The books: spring by spring in f64, ½k(|d| − ℓ)² and k_D·(d̂·(v_b − v_a))².
+    let (mut pot, mut diss) = (0.0, 0.0);
+    for s in 0..sp.len() {
+        let (a, b) = (sp.a[s] as usize, sp.b[s] as usize);
+        let d = crate::real::to_f64::<R>(x[b] - x[a]);
+        let u = crate::real::to_f64::<R>(v[b] - v[a]);
+        let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+        let e = len - sp.rest_length[s].as_f64();
+        pot += 0.5 * sp.stiffness[s].as_f64() * e * e;
+        let rate = (d[0] * u[0] + d[1] * u[1] + d[2] * u[2]) / len;
+        diss += sp.damping[s].as_f64() * rate * rate;
+    }
+    assert!(pot > 1e-3 && diss > 1e-3, "{pot} J, {diss} W");
+    let (forces, books) = sum_booked::<R, books::EnergyLanes<R>>(&model, &x, &v, Level::Portable);
+    assert!(bits(&forces) == bits(&got), "books change no force");
+    assert!(
+        (books.potential - pot).abs() <= 10.0 * tol * pot,
+        "{books:?} vs {pot}"
+    );
+    assert!(
+        (books.dissipation - diss).abs() <= 10.0 * tol * diss,
+        "{books:?} vs {diss}"
+    );
+    // Every level books the same energy; the last bits may differ where the widest blocks
+    // are wider than eight (AVX-512 in f32), which sum the springs in another order.
+    for at in [Level::Avx2, Level::Avx512] {
+        if at <= Level::available() {
+            let (f, e) = sum_booked::<R, books::EnergyLanes<R>>(&model, &x, &v, at);
+            assert!(bits(&f) == bits(&got), "{at:?}: books change no force");
+            assert!(
+                (e.potential - pot).abs() <= 10.0 * tol * pot,
+                "{at:?}: {e:?}"
+            );
+            assert!(
+                (e.dissipation - diss).abs() <= 10.0 * tol * diss,
+                "{at:?}: {e:?}"
+            );
+            if at == Level::Avx2 {
+                assert_eq!(e, books, "eight lanes wide, AVX2 books the portable bits");
+            }
+        }
+    }
+    // The force's own pass books the same, whatever the thread count (`energy`).
+    let mut sf = SpringForces::<R>::new();
+    let one = sf.energy(&model, &x, &v);
+    assert_eq!(
+        one, books,
+        "the pass and the chunk-by-chunk sum book the same"
+    );
 }
 
 #[test]
