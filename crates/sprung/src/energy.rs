@@ -1,6 +1,8 @@
 //! Energy (physics.md §7): kinetic, each potential term, total, dissipated, put in; and a
 //! check that flags a run whose energy grows although nothing adds energy.
 
+mod snapshot;
+
 /// The energy of a world at one time, joules.
 #[derive(Clone, Debug, PartialEq)]
 pub struct EnergyReport {

@@ -117,6 +117,32 @@ impl ExplosionState {
         }
     }
 
+    /// What it has delivered so far: the fraction of each particle's impulse and how many
+    /// particles are not done (for snapshots).
+    pub(crate) fn progress(&self) -> (&[f64], usize) {
+        (&self.delivered, self.remaining)
+    }
+
+    /// An explosion with this progress (a restored snapshot); `None` when the two do not fit.
+    pub(crate) fn with_progress(
+        explosion: Explosion,
+        delivered: Vec<f64>,
+        remaining: usize,
+    ) -> Option<Self> {
+        let started = remaining <= delivered.len()
+            && delivered.iter().filter(|&&d| d < 1.0).count() == remaining;
+        let fits = if delivered.is_empty() {
+            remaining == usize::MAX || remaining == 0
+        } else {
+            started && delivered.iter().all(|d| d.is_finite())
+        };
+        fits.then_some(Self {
+            explosion,
+            delivered,
+            remaining,
+        })
+    }
+
     /// Whether every particle has had its whole impulse (or cannot move).
     #[must_use]
     pub fn is_done(&self) -> bool {

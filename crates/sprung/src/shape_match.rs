@@ -173,6 +173,11 @@ impl RigidCluster {
         self.rotation
     }
 
+    /// Sets the rotation the next step starts from (a restored snapshot).
+    pub(crate) fn set_rotation(&mut self, q: DQuat) {
+        self.rotation = q;
+    }
+
     /// Moves the cluster's free particles `stiffness` of the way to their goal positions and
     /// changes their velocities by the same displacement over `dt` (whole-step velocities).
     pub fn project<R: Real>(

@@ -71,6 +71,7 @@ mod energy;
 mod events;
 mod post;
 mod runaway;
+mod snapshot;
 
 use energy::EnergyAccount;
 

@@ -50,6 +50,20 @@ impl<R: Real> Integrator<R> for Boris<R> {
         IntegratorKind::Boris
     }
 
+    fn save_state(&self, w: &mut crate::snapshot::SnapshotWriter) {
+        crate::snapshot::save_cached::<R>(w, &self.dv, self.fresh);
+    }
+
+    fn load_state(
+        &mut self,
+        r: &mut crate::snapshot::SnapshotReader,
+        particles: usize,
+    ) -> Result<()> {
+        (self.dv, self.fresh) =
+            crate::snapshot::load_cached::<R>(r, "boris velocity change", particles)?;
+        Ok(())
+    }
+
     fn step(&mut self, sys: &mut System<R>, state: &mut State<R>, dt: R, damping: R) -> Finite {
         let n = state.len();
         let h = dt * R::lit(0.5);

@@ -214,6 +214,21 @@ impl<R: Real> Integrator<R> for ImplicitEuler<R> {
         IntegratorKind::ImplicitEuler
     }
 
+    fn save_state(&self, w: &mut crate::snapshot::SnapshotWriter) {
+        w.u32(self.report.iterations);
+        w.f64(self.report.residual);
+        w.bool(self.report.converged);
+    }
+
+    fn load_state(&mut self, r: &mut crate::snapshot::SnapshotReader, _n: usize) -> Result<()> {
+        self.report = SolverReport {
+            iterations: r.u32("implicit_euler report")?,
+            residual: r.f64("implicit_euler report")?,
+            converged: r.bool("implicit_euler report")?,
+        };
+        Ok(())
+    }
+
     fn step(&mut self, sys: &mut System<R>, state: &mut State<R>, dt: R, damping: R) -> Finite {
         let n = state.len();
         let h = dt.as_f64();

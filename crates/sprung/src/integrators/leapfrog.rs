@@ -40,6 +40,20 @@ impl<R: Real> Integrator<R> for Leapfrog<R> {
         IntegratorKind::Leapfrog
     }
 
+    fn save_state(&self, w: &mut crate::snapshot::SnapshotWriter) {
+        crate::snapshot::save_cached::<R>(w, &self.a, self.fresh);
+    }
+
+    fn load_state(
+        &mut self,
+        r: &mut crate::snapshot::SnapshotReader,
+        particles: usize,
+    ) -> Result<()> {
+        (self.a, self.fresh) =
+            crate::snapshot::load_cached::<R>(r, "leapfrog acceleration", particles)?;
+        Ok(())
+    }
+
     fn start(&mut self, sys: &mut System<R>, state: &mut State<R>, dt: R) {
         state.x_prev.clear();
         scratch(&mut self.a, state.len());

@@ -27,6 +27,7 @@ use crate::forces::{ControlForce, Force, ForceContext};
 use crate::model::Model;
 use crate::parallel;
 use crate::real::{Real, Vec3, Vector3, vec3_from};
+use crate::snapshot::{SnapshotReader, SnapshotWriter};
 use crate::state::{State, VelocityLayout};
 
 /// The integrators by name.
@@ -465,6 +466,18 @@ pub trait Integrator<R: Real>: Send + Sync {
     /// As [`constraints`](Self::constraints), mutable.
     fn constraints_mut(&mut self) -> Option<&mut dyn SpringConstraints<R>> {
         None
+    }
+
+    /// Writes what this integrator keeps between steps beyond the `State` (a kept
+    /// acceleration, a velocity change, settings that follow the springs) into a snapshot
+    /// (`World::snapshot`). Default: nothing kept. An integrator that keeps anything its
+    /// next step reads must write it here, or a restored world would step differently.
+    fn save_state(&self, _w: &mut SnapshotWriter) {}
+
+    /// Reads what [`save_state`](Self::save_state) wrote, for a world of `particles`
+    /// particles; errors for data that does not fit.
+    fn load_state(&mut self, _r: &mut SnapshotReader, _particles: usize) -> Result<()> {
+        Ok(())
     }
 }
 

@@ -21,6 +21,20 @@ impl<R: Real> Integrator<R> for VelocityVerlet<R> {
         IntegratorKind::VelocityVerlet
     }
 
+    fn save_state(&self, w: &mut crate::snapshot::SnapshotWriter) {
+        crate::snapshot::save_cached::<R>(w, &self.a, self.fresh);
+    }
+
+    fn load_state(
+        &mut self,
+        r: &mut crate::snapshot::SnapshotReader,
+        particles: usize,
+    ) -> crate::error::Result<()> {
+        (self.a, self.fresh) =
+            crate::snapshot::load_cached::<R>(r, "velocity_verlet acceleration", particles)?;
+        Ok(())
+    }
+
     fn step(&mut self, sys: &mut System<R>, state: &mut State<R>, dt: R, damping: R) -> Finite {
         let n = state.len();
         if !self.fresh {

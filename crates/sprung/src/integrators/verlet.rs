@@ -45,6 +45,20 @@ impl<R: Real> Integrator<R> for Verlet<R> {
         IntegratorKind::Verlet
     }
 
+    fn save_state(&self, w: &mut crate::snapshot::SnapshotWriter) {
+        crate::snapshot::save_cached::<R>(w, &self.a, self.fresh);
+    }
+
+    fn load_state(
+        &mut self,
+        r: &mut crate::snapshot::SnapshotReader,
+        particles: usize,
+    ) -> Result<()> {
+        (self.a, self.fresh) =
+            crate::snapshot::load_cached::<R>(r, "verlet acceleration", particles)?;
+        Ok(())
+    }
+
     fn start(&mut self, sys: &mut System<R>, state: &mut State<R>, dt: R) {
         scratch(&mut self.a, state.len());
         sys.acceleration(state.t, &state.x, &state.v, &mut self.a);

@@ -4,6 +4,8 @@
 //! plasticity and breaking (plasticity.rs).
 //! Each is skipped when the world has none of it.
 
+mod snapshot;
+
 use glam::DVec3;
 
 use super::World;

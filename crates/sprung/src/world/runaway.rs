@@ -28,7 +28,7 @@ impl Default for Runaway {
 }
 
 #[derive(Clone, Copy, Debug)]
-struct Start {
+pub(super) struct Start {
     /// total + dissipated at the start, joules.
     energy: f64,
     /// The starting energy scale, joules.
@@ -195,5 +195,38 @@ impl<R: Real> World<R> {
             ),
             None => "the time step is likely too large for the forces; try a smaller dt".into(),
         }
+    }
+}
+
+impl Runaway {
+    /// Writes the start the check compares with (its settings are the world's setup).
+    pub(super) fn save(&self, w: &mut crate::snapshot::SnapshotWriter) {
+        w.bool(self.start.is_some());
+        if let Some(s) = &self.start {
+            w.f64(s.energy);
+            w.f64(s.scale);
+            w.f64x3(s.centre);
+            w.f64(s.size);
+        }
+    }
+
+    /// Reads what [`save`](Self::save) wrote; applied by the caller with `set_start`.
+    pub(super) fn load(r: &mut crate::snapshot::SnapshotReader) -> Result<Option<Start>> {
+        let what = "runaway check";
+        Ok(if r.bool(what)? {
+            Some(Start {
+                energy: r.f64(what)?,
+                scale: r.f64(what)?,
+                centre: r.f64x3(what)?,
+                size: r.f64(what)?,
+            })
+        } else {
+            None
+        })
+    }
+
+    /// Sets the start (a restored snapshot).
+    pub(super) fn set_start(&mut self, start: Option<Start>) {
+        self.start = start;
     }
 }

@@ -30,6 +30,7 @@
 //! as with every integrator.
 
 mod colour;
+mod snapshot;
 mod tethers;
 
 use crate::error::{Error, Result};
@@ -417,6 +418,14 @@ fn kinetic<R: Real>(model: &Model<R>, v: &[Vec3<R>]) -> f64 {
 impl<R: Real> Integrator<R> for Xpbd<R> {
     fn kind(&self) -> IntegratorKind {
         IntegratorKind::Xpbd
+    }
+
+    fn save_state(&self, w: &mut crate::snapshot::SnapshotWriter) {
+        snapshot::save(self, w);
+    }
+
+    fn load_state(&mut self, r: &mut crate::snapshot::SnapshotReader, n: usize) -> Result<()> {
+        snapshot::load(self, r, n)
     }
 
     fn start(&mut self, sys: &mut System<R>, state: &mut State<R>, _dt: R) {

@@ -28,6 +28,7 @@ mod model_checks;
 mod reversibility;
 mod runaway;
 mod shape_match;
+mod snapshot;
 mod springs;
 mod stability;
 mod verlet_dt;

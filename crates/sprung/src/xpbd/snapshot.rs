@@ -1,0 +1,164 @@
+//! What the XPBD solver keeps between steps, for `World::snapshot`: its settings (the
+//! compliances follow the springs as they break), the constraints and tethers it built
+//! (their rest lengths are those of the step they were built or refreshed at), and the
+//! energy it removed in the step not yet booked.
+
+use super::{Built, Xpbd};
+use crate::error::Result;
+use crate::real::Real;
+use crate::snapshot::{SnapshotReader, SnapshotWriter};
+
+pub(super) fn save<R: Real>(x: &Xpbd<R>, w: &mut SnapshotWriter) {
+    let s = &x.settings;
+    w.u32(s.substeps);
+    w.u32(s.iterations);
+    w.bool(s.tethers);
+    w.len(s.compliance.len());
+    for c in &s.compliance {
+        w.opt_f64(*c);
+    }
+    w.bool(x.tracking);
+    w.f64(x.dissipated);
+    w.bool(x.built.is_some());
+    if let Some(b) = &x.built {
+        let c = &b.constraints;
+        w.u32s(&c.a);
+        w.u32s(&c.b);
+        w.reals(&c.rest);
+        w.reals(&c.alpha);
+        w.reals(&c.beta);
+        w.u32s(&c.spring);
+        w.len(c.offsets.len());
+        c.offsets.iter().for_each(|&o| w.len(o));
+        w.reals(&c.lambda);
+        w.bool(c.damped);
+        let t = &b.tethers;
+        w.u32s(&t.particle);
+        w.u32s(&t.pin);
+        w.reals(&t.length);
+        w.u32s(&t.pins);
+        w.u32s(&b.a);
+        w.u32s(&b.b);
+    }
+}
+
+fn check_ends(r: &SnapshotReader, what: &str, ends: &[u32], n: usize) -> Result<()> {
+    match ends.iter().find(|&&p| p as usize >= n) {
+        None => Ok(()),
+        Some(p) => Err(r.error(
+            what,
+            format!("particle {p} is out of range (there are {n})"),
+        )),
+    }
+}
+
+pub(super) fn load<R: Real>(x: &mut Xpbd<R>, r: &mut SnapshotReader, n: usize) -> Result<()> {
+    let what = "xpbd settings";
+    let substeps = r.u32(what)?;
+    let iterations = r.u32(what)?;
+    if substeps == 0 || iterations == 0 {
+        return Err(r.error(what, "substeps and iterations must be at least 1"));
+    }
+    let tethers = r.bool(what)?;
+    let count = r.len(what, 1)?;
+    let compliance = (0..count)
+        .map(|_| r.opt_f64(what))
+        .collect::<Result<Vec<_>>>()?;
+    let check = super::XpbdSettings {
+        substeps,
+        iterations,
+        tethers,
+        compliance,
+    };
+    check
+        .validate(check.compliance.len())
+        .map_err(|e| r.error(what, e.to_string()))?;
+    let compliance = check.compliance;
+    let tracking = r.bool(what)?;
+    let dissipated = r.f64(what)?;
+    let built = if r.bool("xpbd constraints")? {
+        let what = "xpbd constraints";
+        let mut b = Built::<R>::default();
+        let c = &mut b.constraints;
+        c.a = r.u32s(what)?;
+        c.b = r.u32s(what)?;
+        c.rest = r.reals(what)?;
+        c.alpha = r.reals(what)?;
+        c.beta = r.reals(what)?;
+        c.spring = r.u32s(what)?;
+        let k = r.len(what, 8)?;
+        c.offsets = (0..k)
+            .map(|_| Ok(r.u64(what)? as usize))
+            .collect::<Result<Vec<_>>>()?;
+        c.lambda = r.reals(what)?;
+        c.damped = r.bool(what)?;
+        let m = c.a.len();
+        let same = [
+            c.b.len(),
+            c.rest.len(),
+            c.alpha.len(),
+            c.beta.len(),
+            c.spring.len(),
+        ]
+        .iter()
+        .all(|&l| l == m)
+            && c.lambda.len() == m;
+        let ordered = c.offsets.windows(2).all(|w| w[0] <= w[1])
+            && c.offsets.first() == Some(&0)
+            && c.offsets.last() == Some(&m);
+        if !same || !ordered {
+            return Err(r.error(what, "the constraint arrays do not fit together"));
+        }
+        check_ends(r, what, &c.a, n)?;
+        check_ends(r, what, &c.b, n)?;
+        // The parallel projection relies on it: no particle twice in a colour.
+        let mut seen = vec![usize::MAX; n];
+        for (colour, w) in c.offsets.windows(2).enumerate() {
+            for k in w[0]..w[1] {
+                for p in [c.a[k] as usize, c.b[k] as usize] {
+                    if seen[p] == colour {
+                        return Err(
+                            r.error(what, format!("particle {p} is twice in colour {colour}"))
+                        );
+                    }
+                    seen[p] = colour;
+                }
+            }
+        }
+        let what = "xpbd tethers";
+        let t = &mut b.tethers;
+        t.particle = r.u32s(what)?;
+        t.pin = r.u32s(what)?;
+        t.length = r.reals(what)?;
+        t.pins = r.u32s(what)?;
+        if t.pin.len() != t.particle.len() || t.length.len() != t.particle.len() {
+            return Err(r.error(what, "the tether arrays do not fit together"));
+        }
+        check_ends(r, what, &t.particle, n)?;
+        check_ends(r, what, &t.pin, n)?;
+        check_ends(r, what, &t.pins, n)?;
+        let mut once = vec![false; n];
+        for &p in &t.particle {
+            if std::mem::replace(&mut once[p as usize], true) {
+                return Err(r.error(what, format!("particle {p} has two tethers")));
+            }
+        }
+        b.a = r.u32s("xpbd springs")?;
+        b.b = r.u32s("xpbd springs")?;
+        let springs = b.a.len();
+        if b.b.len() != springs || b.constraints.spring.iter().any(|&s| s as usize >= springs) {
+            return Err(r.error("xpbd springs", "the spring arrays do not fit together"));
+        }
+        Some(b)
+    } else {
+        None
+    };
+    x.settings.substeps = substeps;
+    x.settings.iterations = iterations;
+    x.settings.tethers = tethers;
+    x.settings.compliance = compliance;
+    x.tracking = tracking;
+    x.dissipated = dissipated;
+    x.built = built;
+    Ok(())
+}
