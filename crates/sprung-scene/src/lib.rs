@@ -231,6 +231,7 @@
 mod analytic;
 mod bodies;
 mod build;
+pub mod checkpoint;
 mod contact;
 mod contact_apply;
 mod control;
@@ -252,6 +253,7 @@ use std::path::Path;
 
 pub use analytic::Analytic;
 pub use bodies::PIN_SETS;
+pub use checkpoint::{Checkpoint, CheckpointError};
 pub use contact::{ATTACHMENT_TYPES, AttachSpec, COLLIDER_TYPES, Contact};
 pub use control::{EARTH_G, EVENT_TYPES, FORCE_TYPES};
 pub use format::{

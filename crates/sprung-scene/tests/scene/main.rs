@@ -4,6 +4,7 @@
 //! topic.
 
 mod analytic;
+mod checkpoint;
 mod common;
 mod contact_keys;
 mod errors_references;
