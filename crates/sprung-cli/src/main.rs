@@ -55,13 +55,16 @@ pub struct Overrides {
 enum Command {
     /// Run a scene; write trajectory.npz, energy.csv, energy.png and summary.json.
     Run {
-        /// The scene file (TOML).
-        scene: PathBuf,
+        /// The scene file (TOML); with --resume, optional (checked against the checkpoint's).
+        #[arg(required_unless_present = "resume")]
+        scene: Option<PathBuf>,
         #[command(flatten)]
         overrides: Overrides,
         /// Output folder (default out/<scene name>/).
         #[arg(long)]
         out: Option<PathBuf>,
+        #[command(flatten)]
+        checkpoints: commands::run::CheckpointArgs,
     },
     /// Run the built-in demo (a cloth pinned at two corners) and write demo.gif too.
     Demo {
@@ -132,7 +135,8 @@ fn main() -> ExitCode {
             scene,
             overrides,
             out,
-        } => commands::run::run(&scene, &overrides, out, quiet),
+            checkpoints,
+        } => commands::run::run(scene.as_deref(), &overrides, out, quiet, &checkpoints),
         Command::Demo { out } => commands::demo::run(out, quiet),
         Command::Render(args) => commands::render::run(&args, quiet),
         Command::Export(args) => commands::export::run(&args, quiet),

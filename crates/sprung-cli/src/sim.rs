@@ -130,23 +130,53 @@ fn record<R: Real>(world: &mut World<R>, rec: &mut Recording, monitor: &mut Ener
 
 /// Runs `plan.steps` steps, recording frame 0, every `record_every` steps, and the last.
 pub fn simulate<R: Real>(world: &mut World<R>, plan: &RunPlan) -> Recording {
+    run_from(world, plan, None, &mut |_, _| Ok(()))
+}
+
+/// Where a run is: its recording so far, the energy monitor and the steps done (a
+/// checkpoint keeps it, world/snapshot.rs keeps the world).
+pub struct Progress {
+    /// The frames recorded so far.
+    pub rec: Recording,
+    /// The monitor that watches for energy growth.
+    pub monitor: EnergyMonitor,
+    /// Steps done of the plan's.
+    pub done: u64,
+}
+
+/// What a run calls after each frame: a checkpoint (its error stops the run).
+pub type OnFrame<'a, R> = dyn FnMut(&World<R>, &Progress) -> Result<(), String> + 'a;
+
+/// [`simulate`], going on from `start` (a resumed run: its frames so far, the last one being
+/// the world's present state) or from frame 0; `on_frame` is called after each frame is
+/// recorded (a checkpoint); its error stops the run as an error.
+pub fn run_from<R: Real>(
+    world: &mut World<R>,
+    plan: &RunPlan,
+    start: Option<Progress>,
+    on_frame: &mut OnFrame<R>,
+) -> Recording {
     let n = world.model().particle_count();
     let frames = (plan.steps / plan.record_every.max(1) + 2) as usize;
-    let mut rec = Recording {
-        t: Vec::with_capacity(frames),
-        positions: Vec::with_capacity(frames * n * 3),
-        velocities: Vec::with_capacity(frames * n * 3),
-        n,
-        energy: Vec::with_capacity(frames),
-        steps: 0,
-        wall_seconds: 0.0,
-        growth: None,
-        error: None,
-        interrupted: None,
-        adds_energy: world.adds_energy(),
-        timeline: Default::default(),
-    };
-    let mut monitor = EnergyMonitor::default();
+    let resumed = start.is_some();
+    let mut p = start.unwrap_or_else(|| Progress {
+        rec: Recording {
+            t: Vec::with_capacity(frames),
+            positions: Vec::with_capacity(frames * n * 3),
+            velocities: Vec::with_capacity(frames * n * 3),
+            n,
+            energy: Vec::with_capacity(frames),
+            steps: 0,
+            wall_seconds: 0.0,
+            growth: None,
+            error: None,
+            interrupted: None,
+            adds_energy: world.adds_energy(),
+            timeline: Default::default(),
+        },
+        monitor: EnergyMonitor::default(),
+        done: 0,
+    });
     let bar = if plan.quiet {
         ProgressBar::hidden()
     } else {
@@ -157,20 +187,22 @@ pub fn simulate<R: Real>(world: &mut World<R>, plan: &RunPlan) -> Recording {
             b.set_style(style.progress_chars("=> "));
         }
         b.set_prefix(plan.label.clone());
+        b.set_position(p.done);
         b
     };
-    record(world, &mut rec, &mut monitor);
+    if !resumed {
+        record(world, &mut p.rec, &mut p.monitor);
+    }
     let every = plan.record_every.max(1);
-    let mut done = 0u64;
-    while done < plan.steps {
-        let chunk = (every - done % every).min(plan.steps - done);
+    while p.done < plan.steps {
+        let chunk = (every - p.done % every).min(plan.steps - p.done);
         let start = Instant::now();
         // One step at a time, so that a SIGINT or SIGTERM stops the run at the next step.
         let mut result = Ok(());
         let mut taken = 0;
         while taken < chunk {
             if let Some(sig) = crate::interrupt::pending() {
-                rec.interrupted = Some(sig);
+                p.rec.interrupted = Some(sig);
                 break;
             }
             result = world.step();
@@ -179,27 +211,34 @@ pub fn simulate<R: Real>(world: &mut World<R>, plan: &RunPlan) -> Recording {
             }
             taken += 1;
         }
-        rec.wall_seconds += start.elapsed().as_secs_f64();
+        p.rec.wall_seconds += start.elapsed().as_secs_f64();
         if let Err(e) = result {
-            rec.steps = world.steps();
-            rec.error = Some(e.to_string());
+            p.rec.steps = world.steps();
+            p.rec.error = Some(e.to_string());
             break;
         }
-        done += taken;
-        rec.steps = done;
-        bar.set_position(done);
-        if rec.interrupted.is_some() {
+        p.done += taken;
+        p.rec.steps = p.done;
+        bar.set_position(p.done);
+        if p.rec.interrupted.is_some() {
             // The state reached is the last frame (unless it is already recorded).
             if taken > 0 {
-                record(world, &mut rec, &mut monitor);
+                record(world, &mut p.rec, &mut p.monitor);
+            }
+            if let Err(e) = on_frame(world, &p) {
+                p.rec.error = Some(e);
             }
             break;
         }
-        record(world, &mut rec, &mut monitor);
+        record(world, &mut p.rec, &mut p.monitor);
+        if let Err(e) = on_frame(world, &p) {
+            p.rec.error = Some(e);
+            break;
+        }
     }
     bar.finish_and_clear();
-    rec.adds_energy |= world.adds_energy();
-    rec
+    p.rec.adds_energy |= world.adds_energy();
+    p.rec
 }
 
 /// Bytes a run records per particle and frame: positions and velocities in f64 (48), plus

@@ -83,6 +83,7 @@ pub fn load(path: &Path) -> Result<Scene, String> {
 }
 
 /// The plan after applying the command-line overrides.
+#[derive(Clone)]
 pub struct Resolved {
     pub integrator: IntegratorKind,
     pub dt: f64,

@@ -4,5 +4,6 @@
 //! topic.
 
 mod bench;
+mod checkpoint;
 mod cli;
 mod export;
