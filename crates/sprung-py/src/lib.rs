@@ -30,6 +30,7 @@ pub mod world;
 pub mod world_control;
 pub mod world_info;
 pub mod world_model;
+pub mod world_save;
 pub mod world_state;
 
 pub use forces::FORCE_TYPES;

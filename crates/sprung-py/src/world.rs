@@ -77,6 +77,8 @@ pub struct SceneInfo {
     pub steps: u64,
     /// Steps between frames.
     pub record_every: u64,
+    /// The scene's path (or name) and text, kept for `save` (world_save.rs).
+    pub text: Option<(String, String)>,
 }
 
 /// `e` (an error of a scene written out from a table) at its line and column in `source`
@@ -247,7 +249,7 @@ impl PyWorld {
     }
 
     /// A world made from a parsed scene, in the scene's precision unless `dtype` is given.
-    fn from_scene(scene: &Scene, dtype: Option<&str>) -> PyResult<Self> {
+    pub(crate) fn from_scene(scene: &Scene, dtype: Option<&str>) -> PyResult<Self> {
         Self::from_scene_with(scene, dtype, &|e| e)
     }
 
@@ -277,6 +279,7 @@ impl PyWorld {
                 name: scene.name.clone(),
                 steps: scene.simulation.steps,
                 record_every: scene.simulation.record_every,
+                text: None,
             }),
             tracking: true,
             frame_loop: None,
@@ -325,6 +328,7 @@ impl PyWorld {
         self.check_empty()?;
         let scene = Scene::from_file(Path::new(path)).map_err(|e| errors::scene(e, None))?;
         *self = Self::from_scene(&scene, dtype)?;
+        crate::world_save::keep_text(self, path, std::fs::read_to_string(path).ok());
         Ok(())
     }
 
@@ -347,6 +351,7 @@ impl PyWorld {
         let fix = |e: SceneError| locate(e, source.as_ref(), origin, dtype);
         let scene = Scene::from_str(&text, origin).map_err(|e| errors::scene(fix(e), None))?;
         *self = Self::from_scene_with(&scene, dtype, &fix)?;
+        crate::world_save::keep_text(self, origin, Some(text));
         Ok(())
     }
 

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from typing import Any, Callable, Dict, List, Optional, Sequence, Union
 
+import os
+
 import numpy as np
 
 from . import _inputs, _sprung
@@ -35,6 +37,18 @@ class World(_sprung.World):
     particles, springs or bodies raises ``sprung.ModelFrozenError``; forces, colliders,
     attachments and events can be added at any time.
     """
+
+    # ---- snapshots and checkpoint files ----
+
+    @classmethod
+    def load(cls, path: Any) -> "World":
+        """The World a checkpoint file written by ``save`` holds: its scene rebuilt, then its
+        state restored, so that stepping goes on bit for bit. A checkpoint of a World built
+        in Python (not from a scene) is refused: build the same World and call
+        ``load_state(path)``."""
+        w = cls.__new__(cls)
+        w._load_checkpoint(os.fspath(path))
+        return w
 
     # ---- building ----
 

@@ -25,6 +25,7 @@ mod forces_nbody;
 mod fused_step;
 mod implicit_euler;
 mod model_checks;
+mod properties;
 mod reversibility;
 mod runaway;
 mod shape_match;
