@@ -72,6 +72,7 @@ mod events;
 mod post;
 mod runaway;
 mod settings;
+mod snapshot;
 
 use energy::EnergyAccount;
 pub use settings::{DEFAULT_DT, StepSettings};
