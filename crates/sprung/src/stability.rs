@@ -31,7 +31,8 @@ pub fn is_explicit(kind: IntegratorKind) -> bool {
         | IntegratorKind::VelocityVerlet
         | IntegratorKind::Verlet
         | IntegratorKind::Rk4
-        | IntegratorKind::Boris => true,
+        | IntegratorKind::Boris
+        | IntegratorKind::ReversibleLeapfrog => true,
         IntegratorKind::ImplicitEuler | IntegratorKind::Xpbd => false,
     }
 }

@@ -313,6 +313,14 @@ impl<R: Real> World<R> {
     /// Reverses time: flips the whole-step velocities and rebuilds the integrator's state
     /// from them (physics.md §2: re-stagger leapfrog, rebuild verlet's p_old).
     pub fn reverse(&mut self) {
+        // The reversible leapfrog flips its integer state exactly (physics.md §2.13).
+        if self
+            .integrator
+            .reverse_exactly(&mut system!(self), &mut self.state)
+        {
+            self.energy.rates = None;
+            return;
+        }
         let mut v = self.velocities();
         for vi in &mut v {
             *vi = -*vi;

@@ -10,6 +10,7 @@ mod boris;
 mod euler;
 mod implicit_euler;
 mod leapfrog;
+mod reversible_leapfrog;
 mod rk4;
 mod velocity_verlet;
 mod verlet;
@@ -18,6 +19,7 @@ pub use boris::Boris;
 pub use euler::{Euler, EulerMethod, SymplecticEuler};
 pub use implicit_euler::{ImplicitEuler, SolverReport, SolverSettings};
 pub use leapfrog::Leapfrog;
+pub use reversible_leapfrog::{GRID_BITS, ReversibleLeapfrog, check_reversible, grid_spacing};
 pub use rk4::Rk4;
 pub use velocity_verlet::VelocityVerlet;
 pub use verlet::Verlet;
@@ -51,11 +53,14 @@ pub enum IntegratorKind {
     ImplicitEuler,
     /// XPBD with substeps: springs as compliant constraints, stable for any stiffness.
     Xpbd,
+    /// Leapfrog on an integer grid (Levesque and Verlet 1993): order 2, symplectic, and
+    /// reversible bit for bit for forces of positions alone.
+    ReversibleLeapfrog,
 }
 
 impl IntegratorKind {
     /// Every integrator, in the order of physics.md §2.
-    pub const ALL: [IntegratorKind; 9] = [
+    pub const ALL: [IntegratorKind; 10] = [
         IntegratorKind::Euler,
         IntegratorKind::SymplecticEuler,
         IntegratorKind::Leapfrog,
@@ -65,6 +70,7 @@ impl IntegratorKind {
         IntegratorKind::Boris,
         IntegratorKind::ImplicitEuler,
         IntegratorKind::Xpbd,
+        IntegratorKind::ReversibleLeapfrog,
     ];
 
     /// The name used in scene files and on the command line.
@@ -80,6 +86,7 @@ impl IntegratorKind {
             IntegratorKind::Boris => "boris",
             IntegratorKind::ImplicitEuler => "implicit_euler",
             IntegratorKind::Xpbd => "xpbd",
+            IntegratorKind::ReversibleLeapfrog => "reversible_leapfrog",
         }
     }
 
@@ -112,7 +119,8 @@ impl IntegratorKind {
             IntegratorKind::Leapfrog
             | IntegratorKind::VelocityVerlet
             | IntegratorKind::Verlet
-            | IntegratorKind::Boris => 2,
+            | IntegratorKind::Boris
+            | IntegratorKind::ReversibleLeapfrog => 2,
             IntegratorKind::Rk4 => 4,
         }
     }
@@ -148,6 +156,7 @@ impl IntegratorKind {
             IntegratorKind::Boris => Box::new(Boris::default()),
             IntegratorKind::ImplicitEuler => Box::new(ImplicitEuler::default()),
             IntegratorKind::Xpbd => Box::new(crate::xpbd::Xpbd::default()),
+            IntegratorKind::ReversibleLeapfrog => Box::new(ReversibleLeapfrog::default()),
         }
     }
 }
@@ -442,6 +451,13 @@ pub trait Integrator<R: Real>: Send + Sync {
         _new: R,
     ) -> Result<()> {
         Ok(())
+    }
+
+    /// Reverses time exactly in what this integrator stores, if it can (the reversible
+    /// leapfrog: V ← −(V + A)); returns whether it did. Default: `false`, and the world
+    /// flips the whole-step velocities and restarts the integrator instead.
+    fn reverse_exactly(&mut self, _sys: &mut System<R>, _state: &mut State<R>) -> bool {
+        false
     }
 
     /// What the linear solve of the last step did, for an integrator that solves one

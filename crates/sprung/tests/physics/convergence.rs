@@ -37,7 +37,8 @@ fn dt0(kind: IntegratorKind) -> f64 {
         IntegratorKind::Leapfrog
         | IntegratorKind::VelocityVerlet
         | IntegratorKind::Verlet
-        | IntegratorKind::Boris => 0.02,
+        | IntegratorKind::Boris
+        | IntegratorKind::ReversibleLeapfrog => 0.02,
         IntegratorKind::Rk4 => 0.1,
     }
 }
@@ -51,7 +52,8 @@ fn expected_order(kind: IntegratorKind) -> f64 {
         IntegratorKind::Leapfrog
         | IntegratorKind::VelocityVerlet
         | IntegratorKind::Verlet
-        | IntegratorKind::Boris => 2.0,
+        | IntegratorKind::Boris
+        | IntegratorKind::ReversibleLeapfrog => 2.0,
         IntegratorKind::Rk4 => 4.0,
     }
 }

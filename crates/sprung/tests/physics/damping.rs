@@ -103,7 +103,8 @@ fn energy_removed_by_velocity_damping_is_reported_as_dissipated() {
             IntegratorKind::SymplecticEuler
             | IntegratorKind::Leapfrog
             | IntegratorKind::Verlet
-            | IntegratorKind::Boris => 1e-3,
+            | IntegratorKind::Boris
+            | IntegratorKind::ReversibleLeapfrog => 1e-3,
             IntegratorKind::VelocityVerlet => 1e-5,
             // Implicit Euler's own loss is measured per step: its balance is exact.
             IntegratorKind::Rk4 | IntegratorKind::ImplicitEuler | IntegratorKind::Xpbd => 1e-10,

@@ -26,6 +26,7 @@ mod fused_step;
 mod implicit_euler;
 mod model_checks;
 mod reversibility;
+mod reversible_leapfrog;
 mod runaway;
 mod shape_match;
 mod springs;
