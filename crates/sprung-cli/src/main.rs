@@ -62,6 +62,10 @@ enum Command {
         /// Output folder (default out/<scene name>/).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// At this time (seconds, a whole number of steps) flip the velocities and run as
+        /// many steps again, back to the start; the summary gives the distance from it.
+        #[arg(long, allow_negative_numbers = true)]
+        reverse_at: Option<f64>,
     },
     /// Run the built-in demo (a cloth pinned at two corners) and write demo.gif too.
     Demo {
@@ -132,7 +136,8 @@ fn main() -> ExitCode {
             scene,
             overrides,
             out,
-        } => commands::run::run(&scene, &overrides, out, quiet),
+            reverse_at,
+        } => commands::run::run(&scene, &overrides, out, reverse_at, quiet),
         Command::Demo { out } => commands::demo::run(out, quiet),
         Command::Render(args) => commands::render::run(&args, quiet),
         Command::Export(args) => commands::export::run(&args, quiet),

@@ -30,6 +30,8 @@ pub struct Recording {
     pub adds_energy: bool,
     /// The topology of each frame (springs broken, rest lengths, pins released).
     pub timeline: crate::timeline::Timeline,
+    /// The step after which time was reversed (`sprung run --reverse-at`), if it was.
+    pub reversed_at: Option<u64>,
 }
 
 impl Recording {
@@ -107,6 +109,8 @@ pub struct RunPlan {
     pub quiet: bool,
     /// Shown before the bar.
     pub label: String,
+    /// Reverse time (`World::reverse`) after this many steps.
+    pub reverse_at: Option<u64>,
 }
 
 fn record<R: Real>(world: &mut World<R>, rec: &mut Recording, monitor: &mut EnergyMonitor) {
@@ -145,6 +149,7 @@ pub fn simulate<R: Real>(world: &mut World<R>, plan: &RunPlan) -> Recording {
         interrupted: None,
         adds_energy: world.adds_energy(),
         timeline: Default::default(),
+        reversed_at: None,
     };
     let mut monitor = EnergyMonitor::default();
     let bar = if plan.quiet {
@@ -163,7 +168,10 @@ pub fn simulate<R: Real>(world: &mut World<R>, plan: &RunPlan) -> Recording {
     let every = plan.record_every.max(1);
     let mut done = 0u64;
     while done < plan.steps {
-        let chunk = (every - done % every).min(plan.steps - done);
+        let mut chunk = (every - done % every).min(plan.steps - done);
+        if let Some(k) = plan.reverse_at.filter(|&k| k > done) {
+            chunk = chunk.min(k - done);
+        }
         let start = Instant::now();
         // One step at a time, so that a SIGINT or SIGTERM stops the run at the next step.
         let mut result = Ok(());
@@ -196,6 +204,10 @@ pub fn simulate<R: Real>(world: &mut World<R>, plan: &RunPlan) -> Recording {
             break;
         }
         record(world, &mut rec, &mut monitor);
+        if plan.reverse_at == Some(done) && rec.reversed_at.is_none() {
+            world.reverse();
+            rec.reversed_at = Some(done);
+        }
     }
     bar.finish_and_clear();
     rec.adds_energy |= world.adds_energy();

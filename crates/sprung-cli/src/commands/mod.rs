@@ -91,6 +91,8 @@ pub struct Resolved {
     pub precision: Precision,
     /// Run even when the stability check says an explicit step blows up.
     pub force: bool,
+    /// Reverse time after this many steps (`sprung run --reverse-at`).
+    pub reverse_at: Option<u64>,
 }
 
 pub fn resolve(scene: &Scene, o: &Overrides) -> Result<Resolved, String> {
@@ -144,6 +146,7 @@ pub fn resolve(scene: &Scene, o: &Overrides) -> Result<Resolved, String> {
         record_every,
         precision,
         force: o.force,
+        reverse_at: None,
     })
 }
 
@@ -186,6 +189,9 @@ fn execute_in<R: Real>(scene: &Scene, r: &Resolved, quiet: bool) -> Result<Outco
         world.set_dt(r.dt).map_err(|e| e.to_string())?;
     }
     check_stability(&world, r)?;
+    if r.integrator == IntegratorKind::ReversibleLeapfrog {
+        sprung::integrators::check_reversible(&world).map_err(|e| e.to_string())?;
+    }
     crate::sim::check_memory(
         world.model().particle_count(),
         r.steps,
@@ -199,6 +205,7 @@ fn execute_in<R: Real>(scene: &Scene, r: &Resolved, quiet: bool) -> Result<Outco
         record_every: r.record_every,
         quiet,
         label: format!("{} ({})", scene.name, r.integrator),
+        reverse_at: r.reverse_at,
     };
     let rec = simulate(&mut world, &plan);
     // Drawn as the run ends: torn springs gone, plastic rest lengths set (draw.rs).

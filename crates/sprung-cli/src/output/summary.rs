@@ -45,6 +45,9 @@ pub struct Summary {
     pub signal: Option<String>,
     /// Why it stopped early.
     pub error: Option<String>,
+    /// How far the run came back from its start after `--reverse-at` reversed it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reversal: Option<crate::commands::run::Reversal>,
 }
 
 impl Summary {
@@ -99,6 +102,7 @@ impl Summary {
                     )
                 })
             }),
+            reversal: crate::commands::run::Reversal::of(rec),
         }
     }
 
@@ -141,6 +145,9 @@ impl Summary {
         let mut s = String::new();
         for (k, v) in rows {
             s.push_str(&format!("  {k:<20} {v}\n"));
+        }
+        if let Some(r) = &self.reversal {
+            s.push_str(&r.row());
         }
         if let Some(w) = &self.energy_warning {
             s.push_str(&format!("  warning: {w}\n"));
