@@ -250,6 +250,8 @@ mod xpbd;
 
 use std::path::Path;
 
+pub mod lab;
+
 pub use analytic::Analytic;
 pub use bodies::PIN_SETS;
 pub use contact::{ATTACHMENT_TYPES, AttachSpec, COLLIDER_TYPES, Contact};

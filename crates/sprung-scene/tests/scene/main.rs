@@ -10,6 +10,7 @@ mod errors_references;
 mod errors_values;
 mod evaluations;
 mod fuzz;
+mod lab;
 mod physics_keys;
 mod physics_scenes;
 mod scenes;

@@ -96,6 +96,15 @@ fn add(a: [i128; 3], b: [i128; 3]) -> Option<[i128; 3]> {
     ])
 }
 
+/// (2V + A)·`unit`, computed in integers; NaN for a particle that left the range.
+fn whole_velocity<R: Real>(v: [i128; 3], k: [i128; 3], unit: f64) -> Vec3<R> {
+    vec3_from::<R>([0, 1, 2].map(|c| {
+        v[c].checked_mul(2)
+            .and_then(|w| w.checked_add(k[c]))
+            .map_or(f64::NAN, |w| w as f64 * unit)
+    }))
+}
+
 fn in_range(a: [i128; 3]) -> bool {
     a.iter().all(|&c| (c as f64).abs() <= LIMIT)
 }
@@ -108,8 +117,7 @@ impl<R: Real> ReversibleLeapfrog<R> {
     /// The whole-step velocity (2V + A)·Δx/(2·dt) of integer velocity `v` and kick `k`
     /// (2V + A in integers, so that the reversed state gives exactly the negated velocity).
     fn whole(&self, v: [i128; 3], k: [i128; 3]) -> Vec3<R> {
-        let unit = 0.5 * self.grid / self.dt;
-        vec3_from::<R>([0, 1, 2].map(|c| (2 * v[c] + k[c]) as f64 * unit))
+        whole_velocity::<R>(v, k, 0.5 * self.grid / self.dt)
     }
 
     /// Writes the decoded positions into `state.x` and the half-step velocities into
@@ -243,7 +251,7 @@ impl<R: Real> Integrator<R> for ReversibleLeapfrog<R> {
         let unit = 0.5 * self.grid / self.dt;
         let (vel, kk) = (&self.velocities, &self.kicks);
         parallel::for_each(&mut self.v_pred, |i, o| {
-            *o = vec3_from::<R>([0, 1, 2].map(|c| (2 * vel[i][c] + kk[i][c]) as f64 * unit));
+            *o = whole_velocity::<R>(vel[i], kk[i], unit);
         });
         self.publish(state);
         let v_pred = std::mem::take(&mut self.v_pred);

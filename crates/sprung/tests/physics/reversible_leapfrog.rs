@@ -213,3 +213,23 @@ fn velocity_dependent_forces_are_refused_by_name() {
     let e = check_reversible(&common).unwrap_err().to_string();
     assert!(e.contains("spring 0 has damping 0.01 N·s/m"), "{e}");
 }
+
+#[test]
+fn a_blow_up_is_an_unstable_error_not_a_panic() {
+    // ω·dt = 3 > 2: the integers grow until they leave the grid's range.
+    let mut b = ModelBuilder::new();
+    let a = b.add_particle(sprung::Particle::at([0.0, 0.0, 0.0], 1.0).pinned());
+    let m = b.add_particle(sprung::Particle::at([1.0, 0.0, 0.0], 1.0));
+    b.add_spring(a, m, SpringParams::new(9.0, 0.0), Some(0.0));
+    let (model, state) = b.finalize::<f64>().unwrap();
+    let mut w = World::new(model, state, IntegratorKind::ReversibleLeapfrog, 1.0).unwrap();
+    let e = w.step_n(10_000).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            sprung::Error::Unstable { particle: 1, .. }
+                | sprung::Error::Runaway { particle: 1, .. }
+        ),
+        "{e}"
+    );
+}
