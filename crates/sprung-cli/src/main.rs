@@ -81,6 +81,9 @@ enum Command {
     /// Time a benchmark cloth: ns per particle-step, spring evaluations per second, bandwidth
     /// against the machine's stream triad, memory, and the scaling exponent over sizes.
     Bench(commands::bench::BenchArgs),
+    /// The integrator lab: observed order, energy drift, reversibility and largest stable dt
+    /// of every integrator on a scene; a table, lab.json and lab.png.
+    Lab(commands::lab::LabArgs),
     /// Validate a scene and print what it contains.
     Check {
         /// The scene file (TOML).
@@ -143,6 +146,7 @@ fn main() -> ExitCode {
         Command::Export(args) => commands::export::run(&args, quiet),
         Command::Check { scene } => commands::check::run(&scene),
         Command::Bench(args) => commands::bench::run(&args, quiet),
+        Command::Lab(args) => commands::lab::run(&args, quiet),
         Command::Compare {
             scene,
             integrators,

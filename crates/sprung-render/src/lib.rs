@@ -11,6 +11,7 @@ pub mod export;
 mod frame;
 mod gif_out;
 mod io;
+mod lab_plot;
 mod plot;
 mod text;
 mod video;
@@ -20,6 +21,7 @@ use std::path::{Path, PathBuf};
 pub use camera::{Camera, CameraView, NamedView};
 pub use colliders::{ColliderShape, ColliderView};
 pub use frame::render_rgba;
+pub use lab_plot::{LabCurve, plot_lab};
 pub use plot::{Panel, Series, plot_panels, plot_series};
 pub use video::{find_ffmpeg, render_video};
 

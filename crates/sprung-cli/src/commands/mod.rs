@@ -5,6 +5,7 @@ pub mod check;
 pub mod compare;
 pub mod demo;
 pub mod export;
+pub mod lab;
 pub mod render;
 pub mod run;
 

@@ -6,4 +6,5 @@
 mod bench;
 mod cli;
 mod export;
+mod lab;
 mod reverse;
