@@ -168,13 +168,17 @@ fn size(w: &World<f64>) -> f64 {
     if s > 0.0 { s } else { 1.0 }
 }
 
-/// The observed order: log₂ of the ratio of the finest two consecutive errors that are
-/// finite and above the rounding floor `floor`; NaN when there are none.
+/// The observed order: log₂ of the ratio of the finest two consecutive errors whose finer
+/// one is above the rounding floor `floor` (a coarser pair is used only when the finer
+/// errors are lost in rounding); NaN when a run blew up or there is no such pair.
 #[must_use]
 pub fn observed_order(errors: &[(f64, f64)], floor: f64) -> f64 {
     for j in (0..errors.len().saturating_sub(1)).rev() {
         let (a, b) = (errors[j].1, errors[j + 1].1);
-        if a.is_finite() && b.is_finite() && b > floor && a > 0.0 {
+        if !(a.is_finite() && b.is_finite()) {
+            return f64::NAN;
+        }
+        if b > floor && a > 0.0 {
             return (a / b).log2();
         }
     }
@@ -268,13 +272,19 @@ fn finest_run(
 ) -> Result<Finest, String> {
     let x0 = w.positions().to_vec();
     let t0 = w.time();
-    let e = w.energy();
-    let (b0, mut scale) = (e.balance(), e.total.abs().max(e.kinetic));
+    // The balance without what implicit Euler books as its own numerical loss: the drift
+    // is the method's, not the scene's damping.
+    let method = |w: &mut World<f64>| {
+        let e = w.energy();
+        (e.balance() - w.numerical_dissipated(), e.kinetic, e.total)
+    };
+    let (b0, k0, e0) = method(w);
+    let mut scale = e0.abs().max(k0);
     let mut raw = vec![(0.0, 0.0)];
     let worst = run_error(w, reference, refine, &mut |w| {
-        let e = w.energy();
-        scale = scale.max(e.kinetic);
-        raw.push((w.time() - t0, e.balance() - b0));
+        let (b, k, _) = method(w);
+        scale = scale.max(k);
+        raw.push((w.time() - t0, b - b0));
     })
     .map_err(|e| e.to_string())?;
     let scale = if scale > 0.0 { scale } else { 1.0 };

@@ -7,7 +7,8 @@
 //!   has one, else against RK4 at dt/32; the order is log₂ of the ratio of the last two
 //!   errors that stand clear of rounding (physics.md §2.10);
 //! - the **energy drift** per simulated second at the finest step: (E(T) − E(0))/(scale·T),
-//!   E the balance total + dissipated − injected (physics.md §7.5), scale the larger of |E(0)|
+//!   E the balance total + dissipated − injected (physics.md §7.5) less what implicit Euler
+//!   books as its own numerical loss (so that its drift shows), scale the larger of |E(0)|
 //!   and the largest kinetic energy seen, with the relative error's curve for plotting;
 //! - the **reversibility error**: from the end of that run, `World::reverse` and as many
 //!   steps back, the largest distance of a particle from its start (physics.md §2.10, §2.13);
@@ -270,13 +271,16 @@ impl LabReport {
             let predicted = r
                 .predicted_dt
                 .map_or("-".to_string(), |d| format!("{d:.4e}"));
+            let num = |x: f64, f: &dyn Fn(f64) -> String| {
+                if x.is_finite() { f(x) } else { "-".to_string() }
+            };
             s.push_str(&format!(
-                "  {:<20} {:>6} {:>9.3} {:>+14.3e} {:>13.3e} {:>12} {:>12}\n",
+                "  {:<20} {:>6} {:>9} {:>14} {:>13} {:>12} {:>12}\n",
                 r.integrator.name(),
                 r.expected_order,
-                r.observed_order,
-                r.energy_drift_per_second,
-                r.reversibility_error,
+                num(r.observed_order, &|x| format!("{x:.3}")),
+                num(r.energy_drift_per_second, &|x| format!("{x:+.3e}")),
+                num(r.reversibility_error, &|x| format!("{x:.3e}")),
                 stable,
                 predicted
             ));
