@@ -70,6 +70,10 @@ enum Command {
         out: Option<PathBuf>,
         #[command(flatten)]
         checkpoints: commands::run::CheckpointArgs,
+        /// At this time (seconds, a whole number of steps) flip the velocities and run as
+        /// many steps again, back to the start; the summary gives the distance from it.
+        #[arg(long, allow_negative_numbers = true)]
+        reverse_at: Option<f64>,
     },
     /// Run the built-in demo (a cloth pinned at two corners) and write demo.gif too.
     Demo {
@@ -85,6 +89,9 @@ enum Command {
     /// Time a benchmark cloth: ns per particle-step, spring evaluations per second, bandwidth
     /// against the machine's stream triad, memory, and the scaling exponent over sizes.
     Bench(commands::bench::BenchArgs),
+    /// The integrator lab: observed order, energy drift, reversibility and largest stable dt
+    /// of every integrator on a scene; a table, lab.json and lab.png.
+    Lab(commands::lab::LabArgs),
     /// Validate a scene and print what it contains.
     Check {
         /// The scene file (TOML).
@@ -141,12 +148,21 @@ fn main() -> ExitCode {
             overrides,
             out,
             checkpoints,
-        } => commands::run::run(scene.as_deref(), &overrides, out, quiet, &checkpoints),
+            reverse_at,
+        } => commands::run::run(
+            scene.as_deref(),
+            &overrides,
+            out,
+            reverse_at,
+            quiet,
+            &checkpoints,
+        ),
         Command::Demo { out } => commands::demo::run(out, quiet),
         Command::Render(args) => commands::render::run(&args, quiet),
         Command::Export(args) => commands::export::run(&args, quiet),
         Command::Check { scene } => commands::check::run(&scene),
         Command::Bench(args) => commands::bench::run(&args, quiet),
+        Command::Lab(args) => commands::lab::run(&args, quiet),
         Command::Compare {
             scene,
             integrators,

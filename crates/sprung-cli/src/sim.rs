@@ -30,6 +30,8 @@ pub struct Recording {
     pub adds_energy: bool,
     /// The topology of each frame (springs broken, rest lengths, pins released).
     pub timeline: crate::timeline::Timeline,
+    /// The step after which time was reversed (`sprung run --reverse-at`), if it was.
+    pub reversed_at: Option<u64>,
 }
 
 impl Recording {
@@ -107,6 +109,8 @@ pub struct RunPlan {
     pub quiet: bool,
     /// Shown before the bar.
     pub label: String,
+    /// Reverse time (`World::reverse`) after this many steps.
+    pub reverse_at: Option<u64>,
 }
 
 fn record<R: Real>(world: &mut World<R>, rec: &mut Recording, monitor: &mut EnergyMonitor) {
@@ -173,6 +177,7 @@ pub fn run_from<R: Real>(
             interrupted: None,
             adds_energy: world.adds_energy(),
             timeline: Default::default(),
+            reversed_at: None,
         },
         monitor: EnergyMonitor::default(),
         done: 0,
@@ -195,7 +200,10 @@ pub fn run_from<R: Real>(
     }
     let every = plan.record_every.max(1);
     while p.done < plan.steps {
-        let chunk = (every - p.done % every).min(plan.steps - p.done);
+        let mut chunk = (every - p.done % every).min(plan.steps - p.done);
+        if let Some(k) = plan.reverse_at.filter(|&k| k > p.done) {
+            chunk = chunk.min(k - p.done);
+        }
         let start = Instant::now();
         // One step at a time, so that a SIGINT or SIGTERM stops the run at the next step.
         let mut result = Ok(());
@@ -231,6 +239,11 @@ pub fn run_from<R: Real>(
             break;
         }
         record(world, &mut p.rec, &mut p.monitor);
+        // Reversed before the checkpoint, so that a resumed run goes on backwards.
+        if plan.reverse_at == Some(p.done) && p.rec.reversed_at.is_none() {
+            world.reverse();
+            p.rec.reversed_at = Some(p.done);
+        }
         if let Err(e) = on_frame(world, &p) {
             p.rec.error = Some(e);
             break;

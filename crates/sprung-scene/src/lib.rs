@@ -254,6 +254,8 @@ mod xpbd;
 
 use std::path::Path;
 
+pub mod lab;
+
 pub use analytic::Analytic;
 pub use bodies::PIN_SETS;
 pub use checkpoint::{Checkpoint, CheckpointError};

@@ -5,6 +5,7 @@ pub mod check;
 pub mod compare;
 pub mod demo;
 pub mod export;
+pub mod lab;
 pub mod render;
 pub mod run;
 
@@ -94,6 +95,8 @@ pub struct Resolved {
     pub force: bool,
     /// Keep the energy account (the scene's `energy`, or `--energy`).
     pub energy_tracking: bool,
+    /// Reverse time after this many steps (`sprung run --reverse-at`).
+    pub reverse_at: Option<u64>,
 }
 
 pub fn resolve(scene: &Scene, o: &Overrides) -> Result<Resolved, String> {
@@ -152,6 +155,7 @@ pub fn resolve(scene: &Scene, o: &Overrides) -> Result<Resolved, String> {
         precision,
         force: o.force,
         energy_tracking,
+        reverse_at: None,
     })
 }
 
@@ -210,6 +214,9 @@ fn execute_in<R: Real>(scene: &Scene, r: &Resolved, quiet: bool) -> Result<Outco
         world.set_energy_tracking(r.energy_tracking);
     }
     check_stability(&world, r)?;
+    if r.integrator == IntegratorKind::ReversibleLeapfrog {
+        sprung::integrators::check_reversible(&world).map_err(|e| e.to_string())?;
+    }
     crate::sim::check_memory(
         world.model().particle_count(),
         r.steps,
@@ -223,6 +230,7 @@ fn execute_in<R: Real>(scene: &Scene, r: &Resolved, quiet: bool) -> Result<Outco
         record_every: r.record_every,
         quiet,
         label: format!("{} ({})", scene.name, r.integrator),
+        reverse_at: r.reverse_at,
     };
     let rec = simulate(&mut world, &plan);
     // Drawn as the run ends: torn springs gone, plastic rest lengths set (draw.rs).

@@ -7,3 +7,5 @@ mod bench;
 mod checkpoint;
 mod cli;
 mod export;
+mod lab;
+mod reverse;

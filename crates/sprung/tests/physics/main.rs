@@ -28,6 +28,7 @@ mod implicit_euler;
 mod model_checks;
 mod properties;
 mod reversibility;
+mod reversible_leapfrog;
 mod runaway;
 mod shape_match;
 mod snapshot;
