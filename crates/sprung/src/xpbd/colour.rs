@@ -3,33 +3,46 @@
 //!
 //! The colouring is greedy in spring order (each spring takes the smallest colour neither of
 //! its ends has yet), so it depends on the springs alone: the same model always gets the same
-//! colours, and a colour's constraints keep spring order. The arrays are flat, one per
-//! attribute (ends, rest length, compliance, damping), with the colours as ranges of them.
+//! colours. Within a colour the constraints are grouped by their compliance and damping
+//! (spring order within a group), so that a group streams only its ends and rest lengths
+//! and its projection has no per-constraint branch on the kind of constraint; since the
+//! constraints of a colour are independent, the grouping changes no result.
 
 use crate::model::Springs;
 use crate::real::Real;
 
-/// Distance constraints |x_a − x_b| = ℓ, sorted by colour.
+/// A run of constraints of one colour with one compliance and one damping.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Group<R: Real> {
+    /// Its constraints: `start..end`.
+    pub(crate) start: usize,
+    /// One past its last constraint.
+    pub(crate) end: usize,
+    /// Compliance α, metres per newton (0: inextensible).
+    pub(crate) alpha: R,
+    /// Damping β (the springs' k_D, N·s/m).
+    pub(crate) beta: R,
+}
+
+/// Distance constraints |x_a − x_b| = ℓ, sorted by colour, then by compliance and damping.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Coloured<R: Real> {
-    /// First particle.
-    pub(crate) a: Vec<u32>,
-    /// Second particle.
-    pub(crate) b: Vec<u32>,
+    /// The two particles of each constraint.
+    pub(crate) ends: Vec<[u32; 2]>,
     /// Rest length ℓ, metres.
     pub(crate) rest: Vec<R>,
-    /// Compliance α, metres per newton (0: inextensible).
-    pub(crate) alpha: Vec<R>,
-    /// Damping β (the spring's k_D, N·s/m).
-    pub(crate) beta: Vec<R>,
     /// The spring each constraint comes from.
     pub(crate) spring: Vec<u32>,
-    /// Colour `c` is `offsets[c]..offsets[c + 1]`.
-    pub(crate) offsets: Vec<usize>,
+    /// The groups, colour after colour.
+    pub(crate) groups: Vec<Group<R>>,
+    /// Colour `c` is `groups[colour[c]..colour[c + 1]]`, constraints
+    /// `groups[colour[c]].start..groups[colour[c + 1] - 1].end`.
+    pub(crate) colour: Vec<usize>,
     /// The Lagrange multiplier of each constraint in the current substep.
     pub(crate) lambda: Vec<R>,
-    /// Whether any constraint has both α > 0 and β > 0 (damping to apply).
-    pub(crate) damped: bool,
+    /// Every constraint and its compliance colour by colour in spring order: the order the
+    /// energy sums follow (as they did before the constraints were grouped).
+    pub(crate) listed: Vec<(u32, R)>,
 }
 
 impl<R: Real> Coloured<R> {
@@ -47,8 +60,7 @@ impl<R: Real> Coloured<R> {
         let max_degree = degree.iter().copied().max().unwrap_or(0) as usize;
         let words = (2 * max_degree).div_ceil(64).max(1);
         let mut used = vec![0u64; n * words];
-        let mut colour = vec![u32::MAX; m];
-        let mut count: Vec<usize> = Vec::new();
+        let mut by_colour: Vec<Vec<u32>> = Vec::new();
         for s in (0..m).filter(|&s| keep(s)) {
             let (a, b) = (sp.a[s] as usize * words, sp.b[s] as usize * words);
             let c = (0..words)
@@ -59,55 +71,70 @@ impl<R: Real> Coloured<R> {
                 .expect("2·Δ − 1 colours suffice");
             used[a + c / 64] |= 1 << (c % 64);
             used[b + c / 64] |= 1 << (c % 64);
-            colour[s] = c as u32;
-            if count.len() <= c {
-                count.resize(c + 1, 0);
+            if by_colour.len() <= c {
+                by_colour.resize(c + 1, Vec::new());
             }
-            count[c] += 1;
+            by_colour[c].push(s as u32);
         }
-        let mut offsets = vec![0usize];
-        for &k in &count {
-            offsets.push(offsets[offsets.len() - 1] + k);
-        }
-        let total = offsets[count.len()];
-        let mut fill = offsets.clone();
-        let mut order = vec![0u32; total];
-        for (s, &c) in colour.iter().enumerate() {
-            if c != u32::MAX {
-                let c = c as usize;
-                order[fill[c]] = s as u32;
-                fill[c] += 1;
+        let alpha_r = |s: u32| R::lit(alpha[s as usize]);
+        let beta = |s: u32| sp.damping[s as usize];
+        let key = |s: u32| (alpha_r(s).as_f64().to_bits(), beta(s).as_f64().to_bits());
+        let mut out = Self {
+            colour: vec![0],
+            ..Self::default()
+        };
+        for mut springs in by_colour {
+            // Stable: spring order within a group.
+            springs.sort_by_key(|&s| key(s));
+            for (i, &s) in springs.iter().enumerate() {
+                let k = out.spring.len();
+                if i == 0 || key(springs[i - 1]) != key(s) {
+                    out.groups.push(Group {
+                        start: k,
+                        end: k,
+                        alpha: alpha_r(s),
+                        beta: beta(s),
+                    });
+                }
+                out.groups.last_mut().expect("pushed").end = k + 1;
+                out.ends.push([sp.a[s as usize], sp.b[s as usize]]);
+                out.rest.push(sp.rest_length[s as usize]);
+                out.spring.push(s);
             }
+            let first = out.colour[out.colour.len() - 1];
+            out.colour.push(out.groups.len());
+            let mut listed: Vec<(u32, u32, R)> = out.groups[first..]
+                .iter()
+                .flat_map(|g| (g.start..g.end).map(move |k| (k, g.alpha)))
+                .map(|(k, a)| (out.spring[k], k as u32, a))
+                .collect();
+            listed.sort_unstable_by_key(|&(s, _, _)| s);
+            out.listed
+                .extend(listed.into_iter().map(|(_, k, a)| (k, a)));
         }
-        let pick =
-            |f: &dyn Fn(usize) -> R| -> Vec<R> { order.iter().map(|&s| f(s as usize)).collect() };
-        let alpha_r = pick(&|s: usize| R::lit(alpha[s]));
-        let beta = pick(&|s: usize| sp.damping[s]);
-        let damped = alpha_r
-            .iter()
-            .zip(&beta)
-            .any(|(&a, &b)| a > R::zero() && b > R::zero());
-        Self {
-            a: order.iter().map(|&s| sp.a[s as usize]).collect(),
-            b: order.iter().map(|&s| sp.b[s as usize]).collect(),
-            rest: pick(&|s: usize| sp.rest_length[s]),
-            alpha: alpha_r,
-            beta,
-            spring: order,
-            offsets,
-            lambda: vec![R::zero(); total],
-            damped,
-        }
+        out.lambda = vec![R::zero(); out.spring.len()];
+        out
     }
 
     /// Number of constraints.
     pub(crate) fn len(&self) -> usize {
-        self.a.len()
+        self.ends.len()
     }
 
     /// Number of colours.
     pub(crate) fn colours(&self) -> usize {
-        self.offsets.len() - 1
+        self.colour.len() - 1
+    }
+
+    /// The constraints of colour `c`.
+    pub(crate) fn colour_range(&self, c: usize) -> std::ops::Range<usize> {
+        let g = &self.groups[self.colour[c]..self.colour[c + 1]];
+        g.first().map_or(0, |g| g.start)..g.last().map_or(0, |g| g.end)
+    }
+
+    /// The groups of colour `c`.
+    pub(crate) fn colour_groups(&self, c: usize) -> &[Group<R>] {
+        &self.groups[self.colour[c]..self.colour[c + 1]]
     }
 
     /// Copies the rest lengths from the springs again (plasticity changes them).
@@ -146,25 +173,42 @@ mod tests {
         .unwrap();
         let (model, _) = b.finalize::<f64>().unwrap();
         let sp = &model.springs;
-        let alpha = vec![0.01; sp.len()];
+        // One compliance per family, so that each colour has up to three groups.
+        let alpha: Vec<f64> = sp
+            .family
+            .iter()
+            .map(|f| match f {
+                crate::model::SpringFamily::Structural => 0.0,
+                crate::model::SpringFamily::Shear => 0.001,
+                _ => 0.01,
+            })
+            .collect();
         let c = Coloured::build(model.particle_count(), sp, &alpha);
         assert_eq!(c.len(), sp.len());
         for k in 0..c.colours() {
-            let range = c.offsets[k]..c.offsets[k + 1];
+            let range = c.colour_range(k);
             let mut seen = vec![false; model.particle_count()];
             for i in range.clone() {
-                for p in [c.a[i], c.b[i]] {
+                for p in c.ends[i] {
                     assert!(!seen[p as usize], "colour {k} has particle {p} twice");
                     seen[p as usize] = true;
                 }
             }
-            assert!(c.spring[range].windows(2).all(|w| w[0] < w[1]));
+            for g in c.colour_groups(k) {
+                assert!(c.spring[g.start..g.end].windows(2).all(|w| w[0] < w[1]));
+                for i in g.start..g.end {
+                    let s = c.spring[i] as usize;
+                    assert_eq!((g.alpha, g.beta), (alpha[s], sp.damping[s]));
+                }
+            }
         }
+        // Three families of distinct compliance: at most three groups per colour.
+        assert!(c.groups.len() <= 3 * c.colours());
         // Each particle has at most 12 constraints; greedy needs at most 23 colours.
         assert!(c.colours() <= 23, "{} colours", c.colours());
         // The same springs give the same colouring.
         let again = Coloured::build(model.particle_count(), sp, &alpha);
         assert_eq!(again.spring, c.spring);
-        assert_eq!(again.offsets, c.offsets);
+        assert_eq!(again.colour, c.colour);
     }
 }

@@ -30,6 +30,7 @@
 //! as with every integrator.
 
 mod colour;
+mod project;
 mod tethers;
 
 use crate::error::{Error, Result};
@@ -39,11 +40,8 @@ use crate::parallel;
 use crate::real::{Real, Vec3, Vector3};
 use crate::state::{State, VelocityLayout};
 use colour::Coloured;
+use project::{Pass, project_all};
 use tethers::Tethers;
-
-/// Constraints per parallel task: a colour is cut into chunks of this many, whatever the
-/// thread count.
-const TASK: usize = 2048;
 
 /// The settings of the XPBD solver.
 #[derive(Clone, Debug, PartialEq)]
@@ -109,7 +107,7 @@ impl XpbdSettings {
 
 /// What the solver built from the model.
 #[derive(Debug, Default)]
-struct Built<R: Real> {
+pub(crate) struct Built<R: Real> {
     constraints: Coloured<R>,
     tethers: Tethers<R>,
     /// The spring ends it was built for (to follow the compliances when springs break).
@@ -192,11 +190,7 @@ impl<R: Real> Xpbd<R> {
             let n = model.particle_count();
             let constraints = Coloured::build(n, sp, &alpha);
             assert!(
-                constraints
-                    .a
-                    .iter()
-                    .chain(&constraints.b)
-                    .all(|&p| (p as usize) < n),
+                constraints.ends.iter().flatten().all(|&p| (p as usize) < n),
                 "spring ends are particles"
             );
             let tethers = if self.settings.tethers {
@@ -243,162 +237,17 @@ fn follow<R: Real>(
         .collect()
 }
 
-/// A shared view of the flat position array that tasks write at disjoint particles.
-#[derive(Clone, Copy)]
-struct Shared<R>(*mut R);
-// SAFETY: the tasks sharing it write disjoint particles (a colour has each particle at most
-// once; a tether's free particle has one tether), and read only particles no task writes.
-unsafe impl<R> Sync for Shared<R> {}
-// SAFETY: as above.
-unsafe impl<R> Send for Shared<R> {}
-
-impl<R> Shared<R> {
-    /// The pointer (a method, so that closures capture the whole `Shared`).
-    fn get(self) -> *mut R {
-        self.0
-    }
-}
-
-/// What one projection pass needs.
-#[derive(Clone, Copy)]
-struct Pass<'a, R: Real> {
-    w: &'a [R],
-    x_prev: &'a [R],
-    inv_h: R,
-    inv_h2: R,
-    /// Whether λ starts at 0 (the first iteration of a substep).
-    first: bool,
-    /// Whether to keep λ (more iterations follow).
-    store: bool,
-}
-
-/// Projects constraints `range` of `c` once.
-///
-/// # Safety
-/// `x` points to the flat positions of `pass.w.len()` particles, every end of `c` is below
-/// that, and no other task writes the particles of `range` while this runs.
-#[inline(always)]
-unsafe fn project_range<R: Real>(
-    c: &Coloured<R>,
-    range: std::ops::Range<usize>,
-    x: Shared<R>,
-    lambda: *mut R,
-    pass: Pass<R>,
-) {
-    let x = x.get();
-    let zero = R::zero();
-    let one = R::one();
-    for k in range {
-        let (ia, ib) = (c.a[k] as usize, c.b[k] as usize);
-        let (wa, wb) = (pass.w[ia], pass.w[ib]);
-        let wsum = wa + wb;
-        if wsum == zero {
-            continue;
-        }
-        // SAFETY: the caller's contract: indices in bounds, particles owned by this task.
-        unsafe {
-            let pa = x.add(3 * ia);
-            let pb = x.add(3 * ib);
-            let d = [*pa - *pb, *pa.add(1) - *pb.add(1), *pa.add(2) - *pb.add(2)];
-            let len2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-            if len2 == zero {
-                continue;
-            }
-            let len = len2.sqrt();
-            let cval = len - c.rest[k];
-            let at = c.alpha[k] * pass.inv_h2;
-            let lam = if pass.first { zero } else { *lambda.add(k) };
-            let dl = if c.damped && c.beta[k] > zero && c.alpha[k] > zero {
-                let gamma = c.alpha[k] * c.beta[k] * pass.inv_h;
-                let (qa, qb) = (
-                    &pass.x_prev[3 * ia..3 * ia + 3],
-                    &pass.x_prev[3 * ib..3 * ib + 3],
-                );
-                let rel = (d[0] - (qa[0] - qb[0])) * d[0]
-                    + (d[1] - (qa[1] - qb[1])) * d[1]
-                    + (d[2] - (qa[2] - qb[2])) * d[2];
-                (-cval - at * lam - gamma * rel / len) / ((one + gamma) * wsum + at)
-            } else {
-                (-cval - at * lam) / (wsum + at)
-            };
-            if pass.store {
-                *lambda.add(k) = lam + dl;
-            }
-            let s = dl / len;
-            let (sa, sb) = (wa * s, wb * s);
-            *pa += sa * d[0];
-            *pa.add(1) += sa * d[1];
-            *pa.add(2) += sa * d[2];
-            *pb -= sb * d[0];
-            *pb.add(1) -= sb * d[1];
-            *pb.add(2) -= sb * d[2];
-        }
-    }
-}
-
-/// Runs `f(start, end)` over `0..len` cut into chunks of [`TASK`], in parallel when `par`.
-fn for_chunks(par: bool, len: usize, f: impl Fn(usize, usize) + Sync + Send) {
-    use rayon::prelude::*;
-    let chunks = len.div_ceil(TASK);
-    let run = |c: usize| f(c * TASK, ((c + 1) * TASK).min(len));
-    if par && chunks > 1 {
-        (0..chunks).into_par_iter().for_each(run);
-    } else {
-        (0..chunks).for_each(run);
-    }
-}
-
-/// Projects every constraint once, colour by colour, then the tethers.
-fn project_all<R: Real>(built: &mut Built<R>, x: &mut [Vec3<R>], pass: Pass<R>, par: bool) {
-    // The ends were checked against the particle count when built.
-    assert_eq!(x.len(), pass.w.len(), "one inverse mass per particle");
-    let c = &mut built.constraints;
-    let xs = Shared(crate::integrators::flat_mut::<R>(x).as_mut_ptr());
-    let lam = Shared(c.lambda.as_mut_ptr());
-    let c = &*c;
-    for col in 0..c.colours() {
-        let (lo, hi) = (c.offsets[col], c.offsets[col + 1]);
-        for_chunks(par, hi - lo, |s, e| {
-            // SAFETY: ends checked above; one colour has each particle at most once, and
-            // the chunks of a colour are disjoint ranges of λ.
-            unsafe { project_range(c, lo + s..lo + e, xs, lam.get(), pass) }
-        });
-    }
-    let t = &built.tethers;
-    if t.len() > 0 {
-        for_chunks(par, t.len(), |s, e| {
-            let x = xs.get();
-            for k in s..e {
-                let (i, p) = (t.particle[k] as usize, t.pin[k] as usize);
-                // SAFETY: tether particles are distinct and free, pins are never written.
-                unsafe {
-                    let pi = x.add(3 * i);
-                    let pp = x.add(3 * p);
-                    let d = [*pi - *pp, *pi.add(1) - *pp.add(1), *pi.add(2) - *pp.add(2)];
-                    let len2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-                    let l = t.length[k];
-                    if len2 > l * l {
-                        let len = len2.sqrt();
-                        let f = (len - l) / len;
-                        *pi -= f * d[0];
-                        *pi.add(1) -= f * d[1];
-                        *pi.add(2) -= f * d[2];
-                    }
-                }
-            }
-        });
-    }
-}
-
 /// ½·Σ C²/α over the constraints with α > 0, joules.
 fn constraint_potential<R: Real>(c: &Coloured<R>, x: &[Vec3<R>]) -> f64 {
-    parallel::sum(c.len(), |k| {
-        let alpha = c.alpha[k].as_f64();
+    parallel::sum(c.len(), |i| {
+        let (k, alpha) = c.listed[i];
+        let alpha = alpha.as_f64();
         if alpha == 0.0 {
             return 0.0;
         }
-        let d = x[c.a[k] as usize] - x[c.b[k] as usize];
-        let cval = d.length().as_f64() - c.rest[k].as_f64();
+        let [a, b] = c.ends[k as usize];
+        let d = x[a as usize] - x[b as usize];
+        let cval = d.length().as_f64() - c.rest[k as usize].as_f64();
         0.5 * cval * cval / alpha
     })
 }

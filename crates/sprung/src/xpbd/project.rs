@@ -1,0 +1,571 @@
+//! One sweep over the constraints: the colours one after another, each in parallel in fixed
+//! chunks, each chunk group by group (one compliance and damping per group, so the inner
+//! loop streams only ends and rest lengths); then the tethers.
+
+use super::Built;
+use super::colour::{Coloured, Group};
+use crate::real::Precision;
+use crate::real::{Real, Vec3};
+use crate::simd::{Simd, Wide};
+
+/// Constraints per parallel task: a colour is cut into chunks of this many, whatever the
+/// thread count.
+pub(super) const TASK: usize = 2048;
+
+/// A shared view of the flat position array that tasks write at disjoint particles.
+#[derive(Clone, Copy)]
+struct Shared<R>(*mut R);
+// SAFETY: the tasks sharing it write disjoint particles (a colour has each particle at most
+// once; a tether's free particle has one tether), and read only particles no task writes.
+unsafe impl<R> Sync for Shared<R> {}
+// SAFETY: as above.
+unsafe impl<R> Send for Shared<R> {}
+
+impl<R> Shared<R> {
+    /// The pointer (a method, so that closures capture the whole `Shared`).
+    fn get(self) -> *mut R {
+        self.0
+    }
+}
+
+/// What one projection pass needs.
+#[derive(Clone, Copy)]
+pub(super) struct Pass<'a, R: Real> {
+    /// Inverse masses.
+    pub(super) w: &'a [R],
+    /// Flat positions at the start of the substep.
+    pub(super) x_prev: &'a [R],
+    /// 1/h.
+    pub(super) inv_h: R,
+    /// 1/h².
+    pub(super) inv_h2: R,
+    /// Whether λ starts at 0 (the first iteration of a substep).
+    pub(super) first: bool,
+    /// Whether to keep λ (more iterations follow).
+    pub(super) store: bool,
+}
+
+/// The kind of a group's projection, known for the whole loop.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Kind {
+    /// α = 0 and no λ kept: Δλ = −C/(w_a + w_b).
+    Rigid,
+    /// α > 0 or λ kept, no damping: Δλ = (−C − α̃·λ)/(w_a + w_b + α̃).
+    Compliant,
+    /// α > 0 and β > 0.
+    Damped,
+}
+
+/// Most lanes of a wide type.
+const MAX_LANES: usize = 16;
+
+/// What the wide kernel reads, cast to the precision of its wide type.
+struct Flat<'a, T> {
+    ends: &'a [[u32; 2]],
+    rest: &'a [T],
+    w: &'a [T],
+    x: *mut T,
+    lambda: *mut T,
+}
+
+/// Projects constraints `range` of one group, `W::LANES` at a time: the particles of that
+/// many constraints of one colour are loaded into lanes, the projection is computed with
+/// the operations of [`project_group`] in its order (−C as C·(−1), which is exact), and the
+/// lanes that the scalar loop would change are stored back, so the result is the scalar
+/// one bit for bit. Returns where the whole blocks ended; the rest goes through
+/// [`project_group`].
+///
+/// # Safety
+/// As [`project_group`], for `f`.
+#[inline(always)]
+unsafe fn project_wide<W: Wide, const KIND: u8>(
+    isa: W::Isa,
+    f: &Flat<W::R>,
+    range: std::ops::Range<usize>,
+    at: W::R,
+    pass: (bool, bool),
+) -> usize {
+    let n = W::LANES;
+    debug_assert!(n <= MAX_LANES);
+    let (first, store) = pass;
+    let zero = W::R::lit(0.0);
+    let splat = |r| W::splat(isa, r);
+    let (zeros, at_v, minus) = (splat(zero), splat(at), splat(W::R::lit(-1.0)));
+    let blocks = range.len() / n;
+    let mut buf = [[zero; MAX_LANES]; 9];
+    let mut out = [zero; 3 * MAX_LANES];
+    let mut idx = [[0usize; 2]; MAX_LANES];
+    for blk in 0..blocks {
+        let k0 = range.start + blk * n;
+        // SAFETY: the caller's contract: indices in bounds, particles owned by this task,
+        // and the constraints of a block share no particle (one colour).
+        unsafe {
+            for l in 0..n {
+                let [a, b] = *f.ends.get_unchecked(k0 + l);
+                let (a, b) = (a as usize, b as usize);
+                idx[l] = [3 * a, 3 * b];
+                buf[0][l] = *f.w.get_unchecked(a);
+                buf[1][l] = *f.w.get_unchecked(b);
+                buf[2][l] = *f.rest.get_unchecked(k0 + l);
+                for q in 0..3 {
+                    buf[3 + q][l] = *f.x.add(3 * a + q);
+                    buf[6 + q][l] = *f.x.add(3 * b + q);
+                }
+            }
+            let v = |r: usize| W::load(isa, &buf[r][..n]);
+            let (wa, wb, r) = (v(0), v(1), v(2));
+            let pa = [v(3), v(4), v(5)];
+            let pb = [v(6), v(7), v(8)];
+            let wsum = wa + wb;
+            let d = [pa[0] - pb[0], pa[1] - pb[1], pa[2] - pb[2]];
+            let len2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+            let len = len2.sqrt();
+            let neg = (len - r) * minus;
+            let dl = if KIND == Kind::Rigid as u8 {
+                neg / wsum
+            } else {
+                let lam = if first {
+                    zeros
+                } else {
+                    W::load(isa, std::slice::from_raw_parts(f.lambda.add(k0), n))
+                };
+                let dl = (neg - at_v * lam) / (wsum + at_v);
+                if store {
+                    W::store3([lam + dl, wsum, len2], &mut out[..3 * n]);
+                    for l in 0..n {
+                        if out[3 * l + 1] != zero && out[3 * l + 2] != zero {
+                            *f.lambda.add(k0 + l) = out[3 * l];
+                        }
+                    }
+                }
+                dl
+            };
+            let s = dl / len;
+            let (sa, sb) = (wa * s, wb * s);
+            let na = [pa[0] + sa * d[0], pa[1] + sa * d[1], pa[2] + sa * d[2]];
+            let nb = [pb[0] - sb * d[0], pb[1] - sb * d[1], pb[2] - sb * d[2]];
+            // The scalar loop skips a constraint whose ends are both pinned or coincide.
+            let skip: [bool; MAX_LANES] = std::array::from_fn(|l| {
+                l < n
+                    && (buf[0][l] + buf[1][l] == zero || {
+                        let dd: [W::R; 3] = std::array::from_fn(|q| buf[3 + q][l] - buf[6 + q][l]);
+                        dd[0] * dd[0] + dd[1] * dd[1] + dd[2] * dd[2] == zero
+                    })
+            });
+            W::store3(na, &mut out[..3 * n]);
+            for l in 0..n {
+                if !skip[l] {
+                    let [a, _] = idx[l];
+                    for q in 0..3 {
+                        *f.x.add(a + q) = out[3 * l + q];
+                    }
+                }
+            }
+            W::store3(nb, &mut out[..3 * n]);
+            for l in 0..n {
+                if !skip[l] {
+                    let [_, b] = idx[l];
+                    for q in 0..3 {
+                        *f.x.add(b + q) = out[3 * l + q];
+                    }
+                }
+            }
+        }
+    }
+    range.start + blocks * n
+}
+
+/// [`project_wide`] at level `s` in the precision `R` is, then [`project_group`] for the
+/// rest.
+///
+/// # Safety
+/// As [`project_group`].
+#[inline(always)]
+unsafe fn project_group_wide<R: Real, S: Simd, const KIND: u8>(
+    s: S,
+    c: &Coloured<R>,
+    g: &Group<R>,
+    range: std::ops::Range<usize>,
+    x: *mut R,
+    lambda: *mut R,
+    pass: Pass<R>,
+) {
+    let at = g.alpha * pass.inv_h2;
+    let flags = (pass.first, pass.store);
+    // SAFETY: the caller's contract; the casts are to R itself (checked by its precision).
+    let done = unsafe {
+        match R::PRECISION {
+            Precision::F32 => {
+                let f = Flat {
+                    ends: &c.ends,
+                    rest: bytemuck::cast_slice::<R, f32>(&c.rest),
+                    w: bytemuck::cast_slice::<R, f32>(pass.w),
+                    x: x.cast::<f32>(),
+                    lambda: lambda.cast::<f32>(),
+                };
+                let at = bytemuck::cast::<R, f32>(at);
+                project_wide::<S::F32, KIND>(s.f32(), &f, range.clone(), at, flags)
+            }
+            Precision::F64 => {
+                let f = Flat {
+                    ends: &c.ends,
+                    rest: bytemuck::cast_slice::<R, f64>(&c.rest),
+                    w: bytemuck::cast_slice::<R, f64>(pass.w),
+                    x: x.cast::<f64>(),
+                    lambda: lambda.cast::<f64>(),
+                };
+                let at = bytemuck::cast::<R, f64>(at);
+                project_wide::<S::F64, KIND>(s.f64(), &f, range.clone(), at, flags)
+            }
+        }
+    };
+    // SAFETY: the caller's contract.
+    unsafe { project_group::<R, KIND>(c, g, done..range.end, x, lambda, pass) }
+}
+
+/// Projects constraints `range` of group `g` of `c` once.
+///
+/// With α = 0 (and λ = 0 at the start of the substep, the first iteration) the compliant
+/// expression is −C/(w_a + w_b) bit for bit: α̃·λ = 0 and adding 0 changes nothing, so the
+/// rigid kind computes exactly what the compliant one would.
+///
+/// # Safety
+/// `x` points to the flat positions of `pass.w.len()` particles, every end of `c` is below
+/// that, `lambda` to `c.len()` values, and no other task writes the particles of `range`
+/// or their λ while this runs.
+#[inline(always)]
+unsafe fn project_group<R: Real, const KIND: u8>(
+    c: &Coloured<R>,
+    g: &Group<R>,
+    range: std::ops::Range<usize>,
+    x: *mut R,
+    lambda: *mut R,
+    pass: Pass<R>,
+) {
+    let zero = R::zero();
+    let one = R::one();
+    let at = g.alpha * pass.inv_h2;
+    let gamma = g.alpha * g.beta * pass.inv_h;
+    let w = pass.w.as_ptr();
+    let xp = pass.x_prev.as_ptr();
+    let ends = &c.ends[range.clone()];
+    let rest = &c.rest[range.clone()];
+    for (j, (&[ia, ib], &rest)) in ends.iter().zip(rest).enumerate() {
+        let k = range.start + j;
+        let (ia, ib) = (ia as usize, ib as usize);
+        // SAFETY: the caller's contract: indices in bounds, particles owned by this task.
+        unsafe {
+            let (wa, wb) = (*w.add(ia), *w.add(ib));
+            let wsum = wa + wb;
+            if wsum == zero {
+                continue;
+            }
+            let pa = x.add(3 * ia);
+            let pb = x.add(3 * ib);
+            let d = [*pa - *pb, *pa.add(1) - *pb.add(1), *pa.add(2) - *pb.add(2)];
+            let len2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+            if len2 == zero {
+                continue;
+            }
+            let len = len2.sqrt();
+            let cval = len - rest;
+            let dl = if KIND == Kind::Rigid as u8 {
+                -cval / wsum
+            } else {
+                let lam = if pass.first { zero } else { *lambda.add(k) };
+                let dl = if KIND == Kind::Damped as u8 {
+                    let (qa, qb) = (xp.add(3 * ia), xp.add(3 * ib));
+                    let rel = (d[0] - (*qa - *qb)) * d[0]
+                        + (d[1] - (*qa.add(1) - *qb.add(1))) * d[1]
+                        + (d[2] - (*qa.add(2) - *qb.add(2))) * d[2];
+                    (-cval - at * lam - gamma * rel / len) / ((one + gamma) * wsum + at)
+                } else {
+                    (-cval - at * lam) / (wsum + at)
+                };
+                if pass.store {
+                    *lambda.add(k) = lam + dl;
+                }
+                dl
+            };
+            let s = dl / len;
+            let (sa, sb) = (wa * s, wb * s);
+            *pa += sa * d[0];
+            *pa.add(1) += sa * d[1];
+            *pa.add(2) += sa * d[2];
+            *pb -= sb * d[0];
+            *pb.add(1) -= sb * d[1];
+            *pb.add(2) -= sb * d[2];
+        }
+    }
+}
+
+/// Projects the constraints `range` (within one colour) once, group by group.
+///
+/// # Safety
+/// As [`project_group`].
+#[inline(always)]
+unsafe fn project_range<R: Real, S: Simd>(
+    simd: S,
+    c: &Coloured<R>,
+    groups: &[Group<R>],
+    range: std::ops::Range<usize>,
+    x: *mut R,
+    lambda: *mut R,
+    pass: Pass<R>,
+) {
+    for g in groups {
+        let (s, e) = (g.start.max(range.start), g.end.min(range.end));
+        if s >= e {
+            continue;
+        }
+        let kind = if g.alpha > R::zero() && g.beta > R::zero() {
+            Kind::Damped
+        } else if g.alpha == R::zero() && !pass.store {
+            Kind::Rigid
+        } else {
+            Kind::Compliant
+        };
+        // SAFETY: the caller's contract.
+        unsafe {
+            match kind {
+                Kind::Rigid => project_group_wide::<R, S, 0>(simd, c, g, s..e, x, lambda, pass),
+                Kind::Compliant => project_group_wide::<R, S, 1>(simd, c, g, s..e, x, lambda, pass),
+                Kind::Damped => project_group::<R, 2>(c, g, s..e, x, lambda, pass),
+            }
+        }
+    }
+}
+
+/// One chunk of a colour, as work at a SIMD level (so that its lanes are compiled for the
+/// widest vectors the CPU has; the operations, and so the bits, are the same at every level).
+struct Chunk<'a, R: Real> {
+    c: &'a Coloured<R>,
+    groups: &'a [Group<R>],
+    range: std::ops::Range<usize>,
+    x: Shared<R>,
+    lambda: Shared<R>,
+    pass: Pass<'a, R>,
+}
+
+impl<R: Real> crate::simd::Job for Chunk<'_, R> {
+    type Out = ();
+    #[inline(always)]
+    fn run<S: Simd>(self, simd: S) {
+        // SAFETY: `project_all` made the chunk: ends checked when built, one colour has
+        // each particle at most once, and the chunks of a colour are disjoint.
+        unsafe {
+            project_range(
+                simd,
+                self.c,
+                self.groups,
+                self.range,
+                self.x.get(),
+                self.lambda.get(),
+                self.pass,
+            );
+        }
+    }
+}
+
+/// Runs `f(start, end)` over `0..len` cut into chunks of [`TASK`], in parallel when `par`.
+fn for_chunks(par: bool, len: usize, f: impl Fn(usize, usize) + Sync + Send) {
+    use rayon::prelude::*;
+    let chunks = len.div_ceil(TASK);
+    let run = |c: usize| f(c * TASK, ((c + 1) * TASK).min(len));
+    if par && chunks > 1 {
+        (0..chunks).into_par_iter().for_each(run);
+    } else {
+        (0..chunks).for_each(run);
+    }
+}
+
+/// Projects every constraint once, colour by colour, then the tethers.
+pub(super) fn project_all<R: Real>(
+    built: &mut Built<R>,
+    x: &mut [Vec3<R>],
+    pass: Pass<R>,
+    par: bool,
+) {
+    // The ends were checked against the particle count when built.
+    assert_eq!(x.len(), pass.w.len(), "one inverse mass per particle");
+    assert_eq!(
+        3 * x.len(),
+        pass.x_prev.len(),
+        "one start position per particle"
+    );
+    let c = &mut built.constraints;
+    let xs = Shared(crate::integrators::flat_mut::<R>(x).as_mut_ptr());
+    let lam = Shared(c.lambda.as_mut_ptr());
+    let c = &*c;
+    assert_eq!(c.lambda.len(), c.len(), "one λ per constraint");
+    for col in 0..c.colours() {
+        let range = c.colour_range(col);
+        let groups = c.colour_groups(col);
+        let lo = range.start;
+        for_chunks(par, range.len(), |s, e| {
+            crate::simd::run(Chunk {
+                c,
+                groups,
+                range: lo + s..lo + e,
+                x: xs,
+                lambda: lam,
+                pass,
+            });
+        });
+    }
+    let t = &built.tethers;
+    if t.len() > 0 {
+        for_chunks(par, t.len(), |s, e| {
+            let x = xs.get();
+            for k in s..e {
+                let (i, p) = (t.particle[k] as usize, t.pin[k] as usize);
+                // SAFETY: tether particles are distinct and free, pins are never written.
+                unsafe {
+                    let pi = x.add(3 * i);
+                    let pp = x.add(3 * p);
+                    let d = [*pi - *pp, *pi.add(1) - *pp.add(1), *pi.add(2) - *pp.add(2)];
+                    let len2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+                    let l = t.length[k];
+                    if len2 > l * l {
+                        let len = len2.sqrt();
+                        let f = (len - l) / len;
+                        *pi -= f * d[0];
+                        *pi.add(1) -= f * d[1];
+                        *pi.add(2) -= f * d[2];
+                    }
+                }
+            }
+        });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::builder::{ClothDesc, ModelBuilder};
+    use crate::model::{Model, SpringFamily, SpringParams};
+    use crate::simd::Portable;
+
+    /// A 13 × 11 cloth with every family, two pins, two pinned neighbours (a constraint
+    /// with both ends pinned) and two particles on top of each other (a zero-length one),
+    /// its positions scrambled a little.
+    fn model<R: Real>() -> (Model<R>, Vec<Vec3<R>>, Vec<f64>) {
+        let mut b = ModelBuilder::new();
+        let p = SpringParams::new(100.0, 0.0);
+        b.cloth(&ClothDesc {
+            name: "c".into(),
+            origin: [0.0; 3],
+            u: [1.0, 0.0, 0.0],
+            v: [0.0, 0.0, 1.0],
+            width: 13,
+            height: 11,
+            spacing: 0.1,
+            particle_mass: 1.0,
+            radius: 0.0,
+            structural: p,
+            shear: Some(p),
+            bending: Some(p),
+            pins: vec![(0, 0), (1, 0), (12, 0)],
+        })
+        .unwrap();
+        let (model, state) = b.finalize::<R>().unwrap();
+        let mut x = state.x.clone();
+        let mut seed = 12345u64;
+        for (i, p) in crate::integrators::flat_mut::<R>(&mut x)
+            .iter_mut()
+            .enumerate()
+        {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            let u = (seed >> 40) as f64 / (1u64 << 24) as f64 - 0.5;
+            *p += R::lit(u * 0.03 * ((i / 3) % 3) as f64);
+        }
+        x[40] = x[41];
+        let alpha = model
+            .springs
+            .family
+            .iter()
+            .map(|f| match f {
+                SpringFamily::Bending => 0.01,
+                _ => 0.0,
+            })
+            .collect();
+        (model, x, alpha)
+    }
+
+    struct Wide1<'a, R: Real, const K: u8>(&'a Coloured<R>, *mut R, *mut R, Pass<'a, R>, bool);
+    impl<R: Real, const K: u8> crate::simd::Job for Wide1<'_, R, K> {
+        type Out = ();
+        fn run<S: Simd>(self, s: S) {
+            let (c, x, lam, pass, portable) = (self.0, self.1, self.2, self.3, self.4);
+            for g in &c.groups {
+                // SAFETY: one group is one colour's constraints; ends are particles.
+                unsafe {
+                    if portable {
+                        project_group_wide::<R, Portable, K>(
+                            Portable,
+                            c,
+                            g,
+                            g.start..g.end,
+                            x,
+                            lam,
+                            pass,
+                        );
+                    } else {
+                        project_group_wide::<R, S, K>(s, c, g, g.start..g.end, x, lam, pass);
+                    }
+                }
+            }
+        }
+    }
+
+    fn same_bits<R: Real, const K: u8>(first: bool, store: bool) {
+        let (model, x0, alpha) = model::<R>();
+        let c = Coloured::build(model.particle_count(), &model.springs, &alpha);
+        let xp = crate::integrators::flat::<R>(&x0).to_vec();
+        let lam0: Vec<R> = (0..c.len())
+            .map(|k| R::lit(1e-4 * (k % 7) as f64))
+            .collect();
+        let pass = Pass {
+            w: &model.inv_mass,
+            x_prev: &xp,
+            inv_h: R::lit(1200.0),
+            inv_h2: R::lit(1200.0 * 1200.0),
+            first,
+            store,
+        };
+        let mut scalar = x0.clone();
+        let mut lam_s = lam0.clone();
+        for g in &c.groups {
+            let xs = crate::integrators::flat_mut::<R>(&mut scalar).as_mut_ptr();
+            // SAFETY: as above.
+            unsafe { project_group::<R, K>(&c, g, g.start..g.end, xs, lam_s.as_mut_ptr(), pass) };
+        }
+        let bits = |x: &[Vec3<R>]| -> Vec<u64> {
+            crate::integrators::flat::<R>(x)
+                .iter()
+                .map(|v| v.as_f64().to_bits())
+                .collect()
+        };
+        for portable in [true, false] {
+            let mut wide = x0.clone();
+            let mut lam_w = lam0.clone();
+            let xw = crate::integrators::flat_mut::<R>(&mut wide).as_mut_ptr();
+            crate::simd::run(Wide1::<R, K>(&c, xw, lam_w.as_mut_ptr(), pass, portable));
+            assert_eq!(bits(&wide), bits(&scalar), "positions, portable {portable}");
+            let lb = |l: &[R]| l.iter().map(|v| v.as_f64().to_bits()).collect::<Vec<_>>();
+            assert_eq!(lb(&lam_w), lb(&lam_s), "λ, portable {portable}");
+        }
+        assert_ne!(bits(&scalar), bits(&x0), "the projection moved nothing");
+    }
+
+    #[test]
+    fn the_wide_kernel_gives_the_scalar_bits() {
+        same_bits::<f32, 0>(true, false);
+        same_bits::<f64, 0>(true, false);
+        same_bits::<f32, 1>(true, false);
+        same_bits::<f32, 1>(false, true);
+        same_bits::<f64, 1>(false, true);
+    }
+}
