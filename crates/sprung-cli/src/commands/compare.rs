@@ -78,11 +78,28 @@ pub fn run(
         },
     );
     let mut unstable = false;
+    let mut refused = Vec::new();
     for kind in kinds {
         let mut over = o.clone();
         over.integrator = Some(kind.name().to_string());
-        let plan = resolve(&scene, &over)?;
-        let outcome = execute(&scene, &plan, quiet)?;
+        // An integrator the scene cannot run (the stability check refuses an explicit one
+        // on stiff springs) is a row of its own; the others still run.
+        let run = resolve(&scene, &over).and_then(|plan| execute(&scene, &plan, quiet));
+        let outcome = match run {
+            Ok(outcome) => outcome,
+            Err(e) => {
+                println!(
+                    "{:<18} {:>13} {:>13} {:>10} {:>14}  refused",
+                    kind.name(),
+                    "-",
+                    "-",
+                    "-",
+                    "-"
+                );
+                refused.push(format!("{}: {e}", kind.name()));
+                continue;
+            }
+        };
         let stats = outcome.rec.energy_stats();
         let pos =
             position_error(&scene, &outcome).map_or("n/a".to_string(), |e| format!("{e:.3e}"));
@@ -119,6 +136,12 @@ pub fn run(
             return Ok(ExitCode::from(crate::interrupt::exit_status(sig)));
         }
     }
+    for why in &refused {
+        eprintln!("refused: {why}");
+    }
+    if panels.is_empty() {
+        return Err("no integrator ran: no compare.png".to_string());
+    }
     let png = dir.join("compare.png");
     sprung_render::plot_panels(
         &png,
@@ -127,7 +150,7 @@ pub fn run(
     )
     .map_err(|e| e.to_string())?;
     println!("  wrote {}", png.display());
-    Ok(if unstable {
+    Ok(if unstable || !refused.is_empty() {
         ExitCode::from(2)
     } else {
         ExitCode::SUCCESS

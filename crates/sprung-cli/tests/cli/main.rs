@@ -5,4 +5,5 @@
 
 mod bench;
 mod cli;
+mod compare_stiff;
 mod export;
