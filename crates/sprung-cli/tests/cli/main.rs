@@ -6,6 +6,7 @@
 mod bench;
 mod checkpoint;
 mod cli;
+mod compare_stiff;
 mod export;
 mod lab;
 mod reverse;
