@@ -98,6 +98,8 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Show a scene live in a browser: a local web server with the viewer and a WebSocket.
+    Serve(commands::serve::ServeArgs),
 }
 
 /// The most worker threads allowed: 4 per core (at least 8), since more only cost memory
@@ -144,6 +146,7 @@ fn main() -> ExitCode {
             overrides,
             out,
         } => commands::compare::run(&scene, &integrators, &overrides, out, quiet),
+        Command::Serve(args) => commands::serve::run(&args),
     };
     match result {
         Ok(code) => code,

@@ -7,6 +7,7 @@ pub mod demo;
 pub mod export;
 pub mod render;
 pub mod run;
+pub mod serve;
 
 use crate::Overrides;
 use crate::output::{self, csv, npz, set::OutputSet, summary::Summary};
