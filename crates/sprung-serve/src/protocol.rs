@@ -154,7 +154,7 @@ pub enum Command {
     Pause,
     /// While paused: this many engine steps (`None`: one display frame's worth).
     Step(Option<u64>),
-    /// Rebuild the world from the scene with the current settings.
+    /// Rebuild the world from the scene file with its own settings.
     Reset,
     /// Rebuild with new settings, state carried over.
     Settings(SettingsChange),

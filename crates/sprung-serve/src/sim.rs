@@ -207,7 +207,7 @@ impl Sim {
                 let n = n.unwrap_or_else(|| u64::from(steps_per_frame(self.live.settings.dt)));
                 self.steps(n);
             }
-            Command::Reset => self.rebuild(self.live.settings, false)?,
+            Command::Reset => self.rebuild(Settings::of(&self.scene), false)?,
             Command::Settings(change) => {
                 let old = self.live.settings;
                 let new = Settings {
@@ -254,7 +254,10 @@ impl Sim {
         self.lp = new_loop(live.settings.dt);
         self.live = live;
         self.frame = 0;
-        self.unstable = None;
+        // Paused only by the blow-up: the new world runs.
+        if self.unstable.take().is_some() {
+            self.paused = false;
+        }
         self.announce();
     }
 
