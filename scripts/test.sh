@@ -30,14 +30,48 @@ venv_log=$(mktemp)
 ) >"$venv_log" 2>&1 &
 venv_pid=$!
 
+# The viewer (web/), also while Rust compiles: Debian's chromium for its browser test
+# (installed when missing), the page's npm packages (package-lock.json), then the page built
+# into web/dist (renamed into place whole), which `cargo test` must find: the CLI embeds it.
+web_log=$(mktemp)
+(
+    set -e
+    t=$SECONDS
+    if [ -z "${CHROMIUM:-}" ] && ! command -v chromium >/dev/null 2>&1; then
+        apt-get update -qq
+        DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null
+        echo "viewer: chromium installed in $((SECONDS - t)) s"
+    fi
+    t=$SECONDS
+    (cd web && npm ci --no-audit --no-fund --loglevel=error)
+    echo "viewer: npm ci in $((SECONDS - t)) s"
+    t=$SECONDS
+    (cd web && npm run --silent build >/dev/null)
+    echo "viewer: page built in $((SECONDS - t)) s"
+) >"$web_log" 2>&1 &
+web_pid=$!
+
 step "cargo fmt --check"
 cargo fmt --all -- --check
 
 step "cargo clippy (warnings are errors)"
 cargo clippy --workspace --all-targets --locked -- -D warnings
 
+if ! wait "$web_pid"; then
+    cat "$web_log"
+    echo "error: could not install chromium or build the viewer in web/ (above)" >&2
+    exit 1
+fi
+cat "$web_log"
+
 step "cargo test (all crates; the benches' crate is type-checked above)"
 cargo test --workspace --exclude sprung-bench --locked
+
+# The viewer in a browser (web/tests/viewer.mjs) against the binary just tested, which
+# embeds the page; in the background while the docs and the Python package build.
+browser_log=$(mktemp)
+node web/tests/viewer.mjs target/debug/sprung >"$browser_log" 2>&1 &
+browser_pid=$!
 
 step "rustdoc builds without warnings"
 RUSTDOCFLAGS="-D warnings" cargo doc --workspace --lib --no-deps --locked --quiet
@@ -58,5 +92,14 @@ cat "$venv_log"
 CARGO_PROFILE_RELEASE_DEBUG=0 PATH="$PWD/.venv/bin:$PATH" .venv/bin/python -m pip install --quiet \
     --disable-pip-version-check --no-build-isolation --no-deps --force-reinstall ./crates/sprung-py
 .venv/bin/python -m pytest -q -p no:cacheprovider crates/sprung-py/tests
+
+step "the viewer in a browser (web/tests/viewer.mjs; screenshot in web/tests/out/)"
+browser_status=0
+wait "$browser_pid" || browser_status=$?
+cat "$browser_log"
+if [ "$browser_status" -ne 0 ]; then
+    echo "error: the browser test failed (above)" >&2
+    exit 1
+fi
 
 printf '\n==> all tests passed in %ds\n' $((SECONDS - started))

@@ -42,7 +42,7 @@ pub const MAX_MESSAGE: usize = 64 * 1024;
 /// read into memory whole.
 pub const MAX_FRAME_READ: usize = 1024 * 1024;
 /// The most engine steps one `step` message may ask for.
-pub const MAX_STEP_REQUEST: u64 = 100_000;
+pub const MAX_STEP_REQUEST: u64 = 10_000;
 
 /// Bits of the header's flags.
 pub mod flags {

@@ -137,7 +137,7 @@ pub fn run(wiring: Wiring, scene_name: String, scene: Scene, live: Live) {
     loop {
         if !sim.paused {
             let steps = sim.lp.advance(1.0 / FRAME_RATE).steps;
-            sim.steps(u64::from(steps));
+            sim.steps(u64::from(steps), Some(STEP_BUDGET));
         }
         sim.send_frame();
         deadline += period;
@@ -162,9 +162,9 @@ pub fn run(wiring: Wiring, scene_name: String, scene: Scene, live: Live) {
 }
 
 impl Sim {
-    /// Runs up to `n` engine steps within the step budget; a failed step pauses the
-    /// simulation and tells every client.
-    fn steps(&mut self, n: u64) {
+    /// Runs up to `n` engine steps, within `budget` of wall time when given; a failed step
+    /// pauses the simulation and tells every client.
+    fn steps(&mut self, n: u64, budget: Option<Duration>) {
         let start = Instant::now();
         for _ in 0..n {
             let r = with_world!(&mut self.live.world, w => w.step());
@@ -180,7 +180,7 @@ impl Sim {
                 );
                 return;
             }
-            if start.elapsed() > STEP_BUDGET {
+            if budget.is_some_and(|b| start.elapsed() > b) {
                 return;
             }
         }
@@ -205,7 +205,7 @@ impl Sim {
                 }
                 self.paused = true;
                 let n = n.unwrap_or_else(|| u64::from(steps_per_frame(self.live.settings.dt)));
-                self.steps(n);
+                self.steps(n, None);
             }
             Command::Reset => self.rebuild(Settings::of(&self.scene), false)?,
             Command::Settings(change) => {

@@ -6,3 +6,4 @@
 mod bench;
 mod cli;
 mod export;
+mod serve;
