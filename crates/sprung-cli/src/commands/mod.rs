@@ -8,6 +8,7 @@ pub mod export;
 pub mod lab;
 pub mod render;
 pub mod run;
+pub mod serve;
 
 use crate::Overrides;
 use crate::output::{self, csv, npz, set::OutputSet, summary::Summary};

@@ -10,3 +10,4 @@ mod compare_stiff;
 mod export;
 mod lab;
 mod reverse;
+mod serve;
