@@ -144,12 +144,14 @@ fn bad_checkpoints(root: &Path, good: &[u8]) {
             env!("CARGO_PKG_VERSION")
         )
     );
-    let cut = resume(&good[..good.len() / 2], "cut.ckpt");
-    assert!(
-        cut.starts_with(
-            "error: cut.ckpt: is truncated or corrupted: its checksum does not match (stored "
-        ),
-        "{cut}"
+    let half = &good[..good.len() / 2];
+    let stored = u32::from_le_bytes(half[half.len() - 4..].try_into().unwrap());
+    let computed = crc32fast_hash(&half[..half.len() - 4]);
+    assert_eq!(
+        resume(half, "cut.ckpt"),
+        format!(
+            "error: cut.ckpt: is truncated or corrupted: its checksum does not match (stored {stored:08x}, computed {computed:08x})\n"
+        )
     );
     let mut flipped = good.to_vec();
     let k = flipped.len() / 3;
@@ -217,4 +219,92 @@ fn bad_checkpoint_flags_are_refused() {
     let o = sprung(&["--quiet", "run"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("the following required arguments were not provided"));
+}
+
+#[cfg(unix)]
+#[test]
+fn a_run_stopped_by_a_signal_leaves_a_checkpoint_that_goes_on_to_the_same_end() {
+    let root = tmp("signal");
+    let (plain, stopped, resumed) = (
+        root.join("plain"),
+        root.join("stopped"),
+        root.join("resumed"),
+    );
+    let args = |out: &Path| {
+        vec![
+            "--quiet".to_string(),
+            "run".into(),
+            "scenes/tearing_cloth.toml".into(),
+            "--duration".into(),
+            "1.2".into(),
+            "--out".into(),
+            out.display().to_string(),
+        ]
+    };
+    let o = Command::new(env!("CARGO_BIN_EXE_sprung"))
+        .args(args(&plain))
+        .current_dir(workspace())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let child = Command::new(env!("CARGO_BIN_EXE_sprung"))
+        .args(args(&stopped))
+        .args(["--checkpoint-every", "0.05"])
+        .current_dir(workspace())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let file = stopped.join("checkpoints/latest.ckpt");
+    let start = std::time::Instant::now();
+    while !file.exists() && start.elapsed().as_secs() < 60 {
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    // SAFETY: sends SIGINT to the child this test started.
+    unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGINT) };
+    let o = child.wait_with_output().unwrap();
+    if o.status.success() {
+        // The run ended before the signal came (a very fast machine): nothing to resume.
+        let _ = std::fs::remove_dir_all(&root);
+        return;
+    }
+    assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains(&format!(
+            ": go on with `sprung run --resume {}`",
+            file.display()
+        )),
+        "{}",
+        stderr(&o)
+    );
+    let o = sprung(&[
+        "--quiet",
+        "run",
+        "--resume",
+        file.to_str().unwrap(),
+        "--out",
+        resumed.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // The same frames, and one more: the one recorded when the signal came.
+    let lines = |d: &Path| -> Vec<String> {
+        String::from_utf8(read(&d.join("energy.csv")))
+            .unwrap()
+            .lines()
+            .map(str::to_string)
+            .collect()
+    };
+    let (a, b) = (lines(&plain), lines(&resumed));
+    if b.len() == a.len() {
+        // The signal came between two frames' steps, at a frame: no extra frame.
+        assert_eq!(a, b);
+        let _ = std::fs::remove_dir_all(&root);
+        return;
+    }
+    assert_eq!(b.len(), a.len() + 1);
+    let extra = (0..a.len())
+        .find(|&i| a[i] != b[i])
+        .expect("one extra frame");
+    assert_eq!(&b[..extra], &a[..extra]);
+    assert_eq!(&b[extra + 1..], &a[extra..]);
+    let _ = std::fs::remove_dir_all(&root);
 }
