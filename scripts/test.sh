@@ -2,7 +2,8 @@
 # Every test of sprung, from a fresh checkout: formatting, lints (clippy --all-targets also
 # type-checks the benches), the Rust test suites of every crate (physics tests run in f64
 # and f32), the command line end to end, the docs, then the Python package built into .venv
-# and its pytest suite. Each step prints how long it took.
+# and its pytest suite, and the browser viewer (web/) built, embedded and tested in Chromium.
+# Each step prints how long it took.
 # Usage: bash scripts/test.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
