@@ -48,6 +48,8 @@ pub enum Op {
         /// Ambient pressure.
         ambient: Ambient,
     },
+    /// The XPBD solver's settings (the integrator becomes xpbd).
+    Xpbd(crate::world_xpbd::XpbdSpec),
 }
 
 /// Applies `op` to `w`.
@@ -92,6 +94,7 @@ pub fn apply<R: PyReal>(op: &Op, w: &mut World<R>) -> sprung::Result<()> {
             let f = Pressure::for_body(w.model(), w.positions(), body, *nrt, *ambient)?;
             w.add_force(Box::new(f));
         }
+        Op::Xpbd(spec) => spec.apply(w)?,
     }
     Ok(())
 }
