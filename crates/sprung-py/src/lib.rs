@@ -32,6 +32,7 @@ pub mod world_info;
 pub mod world_model;
 pub mod world_save;
 pub mod world_state;
+pub mod world_xpbd;
 
 pub use forces::FORCE_TYPES;
 
