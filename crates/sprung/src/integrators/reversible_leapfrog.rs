@@ -188,6 +188,60 @@ impl<R: Real> Integrator<R> for ReversibleLeapfrog<R> {
         IntegratorKind::ReversibleLeapfrog
     }
 
+    fn save_state(&self, w: &mut crate::snapshot::SnapshotWriter) {
+        w.f64(self.grid);
+        w.f64(self.dt);
+        w.bool(self.fresh);
+        for v in [&self.positions, &self.velocities, &self.kicks] {
+            let bytes: Vec<u8> = v.iter().flatten().flat_map(|c| c.to_le_bytes()).collect();
+            w.bytes(&bytes);
+        }
+    }
+
+    fn load_state(
+        &mut self,
+        r: &mut crate::snapshot::SnapshotReader,
+        particles: usize,
+    ) -> Result<()> {
+        let what = "reversible leapfrog state";
+        let grid = r.f64(what)?;
+        let dt = r.f64(what)?;
+        if !(grid.is_finite() && grid >= 0.0 && dt.is_finite() && dt >= 0.0) {
+            return Err(r.error(
+                what,
+                format!("grid {grid} m and dt {dt} s must be finite and >= 0"),
+            ));
+        }
+        let fresh = r.bool(what)?;
+        let mut arrays = Vec::with_capacity(3);
+        for _ in 0..3 {
+            let b = r.bytes(what)?;
+            let values: Vec<[i128; 3]> = b
+                .chunks_exact(48)
+                .map(|c| {
+                    std::array::from_fn(|k| {
+                        i128::from_le_bytes(c[16 * k..16 * k + 16].try_into().expect("16 bytes"))
+                    })
+                })
+                .collect();
+            if b.len() % 48 != 0 || !(values.is_empty() || values.len() == particles) {
+                return Err(r.error(
+                    what,
+                    format!(
+                        "holds {} bytes; allowed are none or {particles} particles of 48",
+                        b.len()
+                    ),
+                ));
+            }
+            arrays.push(values);
+        }
+        self.kicks = arrays.pop().expect("three arrays");
+        self.velocities = arrays.pop().expect("three arrays");
+        self.positions = arrays.pop().expect("three arrays");
+        (self.grid, self.dt, self.fresh) = (grid, dt, fresh);
+        Ok(())
+    }
+
     fn start(&mut self, sys: &mut System<R>, state: &mut State<R>, dt: R) {
         let n = state.len();
         state.x_prev.clear();

@@ -30,8 +30,8 @@
 //! as with every integrator.
 
 mod colour;
-mod snapshot;
 mod project;
+mod snapshot;
 mod tethers;
 
 use crate::error::{Error, Result};

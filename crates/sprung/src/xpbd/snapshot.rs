@@ -22,16 +22,22 @@ pub(super) fn save<R: Real>(x: &Xpbd<R>, w: &mut SnapshotWriter) {
     w.bool(x.built.is_some());
     if let Some(b) = &x.built {
         let c = &b.constraints;
-        w.u32s(&c.a);
-        w.u32s(&c.b);
+        let ends: Vec<u32> = c.ends.iter().flatten().copied().collect();
+        w.u32s(&ends);
         w.reals(&c.rest);
-        w.reals(&c.alpha);
-        w.reals(&c.beta);
         w.u32s(&c.spring);
-        w.len(c.offsets.len());
-        c.offsets.iter().for_each(|&o| w.len(o));
+        w.len(c.groups.len());
+        for g in &c.groups {
+            w.len(g.start);
+            w.len(g.end);
+            w.reals(&[g.alpha, g.beta]);
+        }
+        w.len(c.colour.len());
+        c.colour.iter().for_each(|&o| w.len(o));
         w.reals(&c.lambda);
-        w.bool(c.damped);
+        let (listed, listed_alpha): (Vec<u32>, Vec<R>) = c.listed.iter().copied().unzip();
+        w.u32s(&listed);
+        w.reals(&listed_alpha);
         let t = &b.tethers;
         w.u32s(&t.particle);
         w.u32s(&t.pin);
@@ -80,42 +86,64 @@ pub(super) fn load<R: Real>(x: &mut Xpbd<R>, r: &mut SnapshotReader, n: usize) -
         let what = "xpbd constraints";
         let mut b = Built::<R>::default();
         let c = &mut b.constraints;
-        c.a = r.u32s(what)?;
-        c.b = r.u32s(what)?;
+        let ends = r.u32s(what)?;
+        if ends.len() % 2 != 0 {
+            return Err(r.error(what, "the constraint ends do not come in pairs"));
+        }
+        c.ends = ends.chunks_exact(2).map(|e| [e[0], e[1]]).collect();
         c.rest = r.reals(what)?;
-        c.alpha = r.reals(what)?;
-        c.beta = r.reals(what)?;
         c.spring = r.u32s(what)?;
+        let groups = r.len(what, 32)?;
+        c.groups = (0..groups)
+            .map(|_| {
+                let start = r.u64(what)? as usize;
+                let end = r.u64(what)? as usize;
+                let ab: Vec<R> = r.reals(what)?;
+                match ab[..] {
+                    [alpha, beta] => Ok(super::colour::Group {
+                        start,
+                        end,
+                        alpha,
+                        beta,
+                    }),
+                    _ => Err(r.error(what, "a group has no compliance and damping")),
+                }
+            })
+            .collect::<Result<Vec<_>>>()?;
         let k = r.len(what, 8)?;
-        c.offsets = (0..k)
+        c.colour = (0..k)
             .map(|_| Ok(r.u64(what)? as usize))
             .collect::<Result<Vec<_>>>()?;
         c.lambda = r.reals(what)?;
-        c.damped = r.bool(what)?;
-        let m = c.a.len();
-        let same = [
-            c.b.len(),
-            c.rest.len(),
-            c.alpha.len(),
-            c.beta.len(),
-            c.spring.len(),
-        ]
-        .iter()
-        .all(|&l| l == m)
-            && c.lambda.len() == m;
-        let ordered = c.offsets.windows(2).all(|w| w[0] <= w[1])
-            && c.offsets.first() == Some(&0)
-            && c.offsets.last() == Some(&m);
-        if !same || !ordered {
+        let listed = r.u32s(what)?;
+        let listed_alpha: Vec<R> = r.reals(what)?;
+        let m = c.ends.len();
+        let same = c.rest.len() == m
+            && c.spring.len() == m
+            && c.lambda.len() == m
+            && listed.len() == m
+            && listed_alpha.len() == m;
+        let mut next = 0;
+        let groups_fit = c.groups.iter().all(|g| {
+            let ok = g.start == next && g.end >= g.start;
+            next = g.end;
+            ok
+        }) && next == m;
+        let ordered = c.colour.windows(2).all(|w| w[0] <= w[1])
+            && c.colour.first() == Some(&0)
+            && c.colour.last() == Some(&c.groups.len());
+        if !same || !groups_fit || !ordered || listed.iter().any(|&k| k as usize >= m) {
             return Err(r.error(what, "the constraint arrays do not fit together"));
         }
-        check_ends(r, what, &c.a, n)?;
-        check_ends(r, what, &c.b, n)?;
+        c.listed = listed.into_iter().zip(listed_alpha).collect();
+        let flat: Vec<u32> = c.ends.iter().flatten().copied().collect();
+        check_ends(r, what, &flat, n)?;
         // The parallel projection relies on it: no particle twice in a colour.
         let mut seen = vec![usize::MAX; n];
-        for (colour, w) in c.offsets.windows(2).enumerate() {
-            for k in w[0]..w[1] {
-                for p in [c.a[k] as usize, c.b[k] as usize] {
+        for colour in 0..c.colour.len() - 1 {
+            for k in c.colour_range(colour) {
+                for p in c.ends[k] {
+                    let p = p as usize;
                     if seen[p] == colour {
                         return Err(
                             r.error(what, format!("particle {p} is twice in colour {colour}"))

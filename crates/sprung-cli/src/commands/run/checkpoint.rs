@@ -88,6 +88,7 @@ pub fn execute_in<R: Real>(
         record_every: r.record_every,
         quiet,
         label: format!("{} ({})", scene.name, r.integrator),
+        reverse_at: r.reverse_at,
     };
     let mut next = ck.map(|c| next_time(world.time(), c.every));
     let mut hook = |w: &World<R>, p: &Progress| -> Result<(), String> {

@@ -30,6 +30,9 @@ pub fn encode(r: &Resolved, every: Option<f64>, springs: usize, p: &Progress) ->
     w.u64(r.record_every);
     w.bool(r.precision == Precision::F64);
     w.bool(r.force);
+    w.bool(r.energy_tracking);
+    w.bool(r.reverse_at.is_some());
+    w.u64(r.reverse_at.unwrap_or(0));
     w.opt_f64(every);
     w.len(springs);
     w.u64(p.done);
@@ -49,6 +52,8 @@ pub fn encode(r: &Resolved, every: Option<f64>, springs: usize, p: &Progress) ->
         w.f64(g.relative);
     }
     w.bool(rec.adds_energy);
+    w.bool(rec.reversed_at.is_some());
+    w.u64(rec.reversed_at.unwrap_or(0));
     p.monitor.save(&mut w);
     w.finish()
 }
@@ -74,6 +79,12 @@ pub fn decode(bytes: &[u8]) -> sprung::Result<RunState> {
             Precision::F32
         },
         force: r.bool("run force")?,
+        energy_tracking: r.bool("run energy")?,
+        reverse_at: {
+            let some = r.bool("run reversal")?;
+            let k = r.u64("run reversal")?;
+            some.then_some(k)
+        },
     };
     let every = r.opt_f64("run checkpoint interval")?;
     let springs = r.u64("run springs")? as usize;
@@ -109,6 +120,11 @@ pub fn decode(bytes: &[u8]) -> sprung::Result<RunState> {
         None
     };
     let adds_energy = r.bool("recorded energy input")?;
+    let reversed_at = {
+        let some = r.bool("recorded reversal")?;
+        let k = r.u64("recorded reversal")?;
+        some.then_some(k)
+    };
     let monitor = EnergyMonitor::load(r)?;
     r.finish()?;
     Ok(RunState {
@@ -129,6 +145,7 @@ pub fn decode(bytes: &[u8]) -> sprung::Result<RunState> {
                 interrupted: None,
                 adds_energy,
                 timeline: Default::default(),
+                reversed_at,
             },
             monitor,
             done,
