@@ -87,24 +87,33 @@ pub struct Pending {
 }
 
 impl Pending {
-    /// An empty model.
+    /// An empty model, stepping with `StepSettings`' defaults but for `dt`.
     pub fn new(integrator: IntegratorKind, dt: f64) -> Self {
+        let s = sprung::StepSettings::with_dt(dt);
         Self {
             builder: ModelBuilder::new(),
             integrator,
-            dt,
-            damping: VelocityDamping::None,
-            energy_tracking: true,
+            dt: s.dt,
+            damping: s.damping,
+            energy_tracking: s.energy_tracking,
             ops: Vec::new(),
+        }
+    }
+
+    /// The settings the world is built with.
+    pub fn settings(&self) -> sprung::StepSettings {
+        sprung::StepSettings {
+            dt: self.dt,
+            damping: self.damping,
+            energy_tracking: self.energy_tracking,
+            ..sprung::StepSettings::default()
         }
     }
 
     /// Finalizes the model and builds the world with everything applied.
     pub fn build<R: PyReal>(&self) -> sprung::Result<World<R>> {
         let (model, state) = self.builder.clone().finalize::<R>()?;
-        let mut w = World::new(model, state, self.integrator, self.dt)?;
-        w.set_damping(self.damping)?;
-        w.set_energy_tracking(self.energy_tracking);
+        let mut w = World::with_settings(model, state, self.integrator, self.settings())?;
         for op in &self.ops {
             apply(op, &mut w)?;
         }

@@ -290,7 +290,7 @@ impl PyWorld {
     /// seconds in `dtype` ("float64" or "float32"); `damping` is a velocity drag per second
     /// (`damping_model` "exact" or "linear"); `energy_tracking=False` skips the energy account.
     #[new]
-    #[pyo3(signature = (integrator="leapfrog", dt=1e-3, dtype="float64", damping=None, damping_model="exact", energy_tracking=true))]
+    #[pyo3(signature = (integrator="leapfrog", dt=sprung::DEFAULT_DT, dtype="float64", damping=None, damping_model="exact", energy_tracking=sprung::StepSettings::default().energy_tracking))]
     fn new(
         integrator: &str,
         dt: f64,

@@ -67,5 +67,5 @@ pub use shape_match::RigidCluster;
 pub use simd::simd_level_name;
 pub use stability::{StabilityReport, StabilityVerdict, stiffest_spring};
 pub use state::{State, VelocityLayout};
-pub use world::{StepSettings, World};
+pub use world::{DEFAULT_DT, StepSettings, World};
 pub use xpbd::{Xpbd, XpbdSettings};

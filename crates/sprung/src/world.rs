@@ -14,9 +14,7 @@ use crate::damping::VelocityDamping;
 use crate::error::{Error, Result, positive};
 use crate::fixed_step::{FixedStepLoop, FrameSteps};
 use crate::forces::{ControlForce, Force, SpringForces};
-use crate::integrators::{
-    Finite, Integrator, IntegratorKind, SolverReport, SolverSettings, System,
-};
+use crate::integrators::{Finite, Integrator, IntegratorKind, SolverSettings, System};
 use crate::model::Model;
 use crate::parallel;
 use crate::real::{Real, Vec3, Vector3, to_f64};
@@ -67,6 +65,7 @@ macro_rules! system {
 }
 
 // After the macro, which they use.
+mod access;
 mod energy;
 mod events;
 mod post;
@@ -405,29 +404,6 @@ impl<R: Real> World<R> {
         }
     }
 
-    /// Sets the tolerance (relative residual) and iteration cap of the linear solve of
-    /// implicit Euler; kept when the integrator changes. Errors for a tolerance outside
-    /// (0, 1) or a cap of 0.
-    pub fn set_solver_settings(&mut self, settings: SolverSettings) -> Result<()> {
-        settings.validate()?;
-        self.solver = settings;
-        self.integrator.set_solver(settings);
-        Ok(())
-    }
-
-    /// The linear solve's settings (implicit Euler).
-    #[must_use]
-    pub fn solver_settings(&self) -> SolverSettings {
-        self.solver
-    }
-
-    /// What the last step's linear solve did (iterations, relative residual), for an
-    /// integrator that solves one (implicit Euler); `None` for the others.
-    #[must_use]
-    pub fn solver_report(&self) -> Option<SolverReport> {
-        self.integrator.solver_report()
-    }
-
     /// Makes `particles` a rigid cluster matched to its present shape each step with
     /// `stiffness` in (0, 1] (1: rigid; shape_match.rs); returns its index. Errors for an
     /// empty list, an index out of range, a particle listed twice, a stiffness outside
@@ -452,72 +428,6 @@ impl<R: Real> World<R> {
         self.post.cluster_dissipated
     }
 
-    /// The model.
-    #[must_use]
-    pub fn model(&self) -> &Model<R> {
-        &self.model
-    }
-    /// The state as the integrator stores it (see `State::layout`).
-    #[must_use]
-    pub fn state(&self) -> &State<R> {
-        &self.state
-    }
-    /// Positions, metres.
-    #[must_use]
-    pub fn positions(&self) -> &[Vec3<R>] {
-        &self.state.x
-    }
-    /// Whole-step velocities (m/s) at the current time, whatever the integrator stores.
-    pub fn velocities(&mut self) -> Vec<Vec3<R>> {
-        let mut out = vec![Vec3::<R>::ZERO; self.state.len()];
-        self.velocities_into(&mut out);
-        out
-    }
-    /// Writes whole-step velocities into `out` (length = particle count).
-    pub fn velocities_into(&mut self, out: &mut [Vec3<R>]) {
-        self.integrator
-            .velocity(&mut system!(self), &self.state, R::lit(self.dt), out);
-    }
-    /// Simulated time, seconds.
-    #[must_use]
-    pub fn time(&self) -> f64 {
-        self.state.t
-    }
-    /// Steps taken.
-    #[must_use]
-    pub fn steps(&self) -> u64 {
-        self.steps
-    }
-    /// Force evaluations so far.
-    #[must_use]
-    pub fn evaluations(&self) -> u64 {
-        self.evaluations
-    }
-    /// The fixed step, seconds.
-    #[must_use]
-    pub fn dt(&self) -> f64 {
-        self.dt
-    }
-    /// The integrator.
-    #[must_use]
-    pub fn integrator(&self) -> IntegratorKind {
-        self.integrator.kind()
-    }
-    /// Velocity damping.
-    #[must_use]
-    pub fn damping(&self) -> VelocityDamping {
-        self.damping
-    }
-    /// The forces, springs first.
-    #[must_use]
-    pub fn forces(&self) -> &[Box<dyn Force<R>>] {
-        &self.forces
-    }
-    /// The control (queued and scheduled discontinuities, control forces).
-    #[must_use]
-    pub fn control(&self) -> &Control<R> {
-        &self.control
-    }
     // ---- internals ----
 
     fn steps_time(&self) -> f64 {

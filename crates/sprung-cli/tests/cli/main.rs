@@ -5,4 +5,5 @@
 
 mod bench;
 mod cli;
+mod energy_flag;
 mod export;

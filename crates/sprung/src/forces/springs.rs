@@ -188,6 +188,8 @@ impl<R: Real> SpringForces<R> {
         }
     }
 
+    // (The closures name their chunk types: a zip of three mutable slices.)
+    #[allow(clippy::type_complexity)]
     fn fused_with<B: Books<R>>(
         &mut self,
         model: &Model<R>,

@@ -6,7 +6,7 @@ use super::World;
 use crate::damping::VelocityDamping;
 use crate::energy::RunawayCheck;
 use crate::error::{Result, positive};
-use crate::integrators::SolverSettings;
+use crate::integrators::{SolverReport, SolverSettings};
 use crate::real::Real;
 
 /// How a [`World`] steps. `StepSettings::default()` is what a world has unless told
@@ -106,5 +106,28 @@ impl<R: Real> World<R> {
             self.set_runaway_check(s.runaway)?;
         }
         self.set_solver_settings(s.solver)
+    }
+
+    /// Sets the tolerance (relative residual) and iteration cap of the linear solve of
+    /// implicit Euler; kept when the integrator changes. Errors for a tolerance outside
+    /// (0, 1) or a cap of 0.
+    pub fn set_solver_settings(&mut self, settings: SolverSettings) -> Result<()> {
+        settings.validate()?;
+        self.solver = settings;
+        self.integrator.set_solver(settings);
+        Ok(())
+    }
+
+    /// The linear solve's settings (implicit Euler).
+    #[must_use]
+    pub fn solver_settings(&self) -> SolverSettings {
+        self.solver
+    }
+
+    /// What the last step's linear solve did (iterations, relative residual), for an
+    /// integrator that solves one (implicit Euler); `None` for the others.
+    #[must_use]
+    pub fn solver_report(&self) -> Option<SolverReport> {
+        self.integrator.solver_report()
     }
 }

@@ -94,6 +94,8 @@ impl<R: Real> Default for EnergyLanes<R> {
 impl<R: Real> Books<R> for EnergyLanes<R> {
     const ON: bool = true;
     #[inline(always)]
+    // `a = a + b`: `Real` promises the binary operators, not the assigning ones.
+    #[allow(clippy::assign_op_pattern)]
     fn add<W: Wide<R = R>>(&mut self, q: usize, potential: W, dissipation: W) {
         const { assert!(W::LANES <= 16, "at most 16 lanes") };
         let (mut p, mut d) = ([R::zero(); 16], [R::zero(); 16]);
