@@ -179,8 +179,10 @@ impl<R: Real> World<R> {
         self.fused = on;
     }
 
-    /// Turns energy bookkeeping (dissipated and injected energy) on or off; off saves a few
-    /// passes per step in benchmarks.
+    /// Turns energy bookkeeping (dissipated and injected energy, and with it the runaway
+    /// check) on or off ([`StepSettings::energy_tracking`]). On, the fused step sums the
+    /// springs' books in its own pass (about a tenth of a step, docs/performance.md); off is
+    /// the benchmark's setting. Positions and velocities are the same either way.
     pub fn set_energy_tracking(&mut self, on: bool) {
         self.settle_books();
         self.track_energy = on;
