@@ -7,6 +7,7 @@ mod bench;
 mod checkpoint;
 mod cli;
 mod compare_stiff;
+mod energy_flag;
 mod export;
 mod lab;
 mod reverse;
