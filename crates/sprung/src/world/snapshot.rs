@@ -182,6 +182,8 @@ impl<R: Real> World<R> {
         }
         w.opt_f64(e.total_now);
         w.f64(e.numerical);
+        // The half step the fused pass left to be booked by the next one.
+        w.f64(e.pending);
         w.vec3s::<R>(&self.x_before);
         self.post.save(&mut w);
         self.runaway.save(&mut w);
@@ -419,6 +421,10 @@ impl<R: Real> World<R> {
         }
         energy.total_now = r.opt_f64("energy total")?;
         energy.numerical = r.f64("energy books")?;
+        energy.pending = r.f64("energy books")?;
+        if !(energy.pending.is_finite() && energy.pending >= 0.0) {
+            return Err(r.error("energy books", "the pending time must be finite and >= 0"));
+        }
         let x_before = r.vec3s::<R>("positions before the last step")?;
         if !x_before.is_empty() {
             r.expect_len("positions before the last step", x_before.len(), n)?;
