@@ -28,8 +28,8 @@ struct Cli {
 /// What to run instead of what the scene says.
 #[derive(clap::Args, Clone, Debug, Default)]
 pub struct Overrides {
-    /// Integrator: euler, symplectic_euler, leapfrog, velocity_verlet, verlet, rk4.
-    #[arg(long)]
+    /// Integrator (every name `IntegratorKind` knows; the help lists them).
+    #[arg(long, help = format!("Integrator: {}", sprung::IntegratorKind::names().join(", ")))]
     pub integrator: Option<String>,
     /// Time step, seconds (the duration is kept).
     #[arg(long, allow_negative_numbers = true)]

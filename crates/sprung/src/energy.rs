@@ -14,9 +14,15 @@ pub struct EnergyReport {
     pub potential: Vec<(String, f64)>,
     /// Kinetic plus all potential terms.
     pub total: f64,
-    /// Energy removed so far by velocity damping, drag and spring damping (>= 0).
+    /// Energy removed so far (physics.md §7): by velocity damping, drag and air drag,
+    /// spring damping, contacts (restitution and friction), attachments, rigid clusters,
+    /// plastic flow and broken springs, XPBD's projection, and implicit Euler's numerical
+    /// damping (its own loss; a gain is counted in `injected`).
     pub dissipated: f64,
-    /// Energy put in so far by control forces, impulses and teleports.
+    /// Energy put in so far (physics.md §7): by the input power of forces that do work from
+    /// outside (control forces, wind, time-dependent fields), impulses, teleports and
+    /// position or velocity edits (`set_positions`, `set_velocities`), explosions, and
+    /// moving colliders.
     pub injected: f64,
 }
 

@@ -4,6 +4,7 @@
 
 use super::{Outcome, default_out, energy_series, execute, load, resolve};
 use crate::Overrides;
+use crate::output::set::OutputSet;
 use sprung::IntegratorKind;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -63,6 +64,8 @@ pub fn run(
         Some(d) => d,
         None => default_out(&scene)?,
     };
+    // Locked and checked writable before anything runs; compare.png appears whole or not at all.
+    let mut set = OutputSet::begin(&dir)?;
     let has_analytic = scene.analytic().is_some();
     let mut panels = Vec::new();
     println!(
@@ -142,13 +145,15 @@ pub fn run(
     if panels.is_empty() {
         return Err("no integrator ran: no compare.png".to_string());
     }
-    let png = dir.join("compare.png");
+    let png = set.file("compare.png");
     sprung_render::plot_panels(
         &png,
         &format!("{}: energy by integrator", scene.name),
         &panels,
     )
     .map_err(|e| e.to_string())?;
+    let png = set.final_path("compare.png");
+    set.commit()?;
     println!("  wrote {}", png.display());
     Ok(if unstable || !refused.is_empty() {
         ExitCode::from(2)

@@ -55,3 +55,69 @@ fn compare_shows_a_refused_explicit_integrator_and_runs_the_stiff_ones() {
     assert!(dir.join("compare.png").exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// compare.png is part of an output set: an `--out` that cannot be a folder is refused
+/// before any integrator runs, a set left by an earlier run keeps its files, and no
+/// temporary folder or lock stays behind.
+#[test]
+fn compare_writes_its_picture_as_an_output_set() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let base = std::env::temp_dir().join(format!("sprung-cli-compare-set-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&base);
+    std::fs::create_dir_all(&base).unwrap();
+    let file = base.join("a-file");
+    std::fs::write(&file, "not a folder").unwrap();
+    let compare = |out: &Path| {
+        Command::new(env!("CARGO_BIN_EXE_sprung"))
+            .args([
+                "--quiet",
+                "compare",
+                "scenes/oscillator.toml",
+                "--integrators",
+                "leapfrog,rk4",
+                "--duration",
+                "0.5",
+                "--out",
+                out.to_str().unwrap(),
+            ])
+            .current_dir(&root)
+            .output()
+            .expect("the sprung binary runs")
+    };
+    let o = compare(&file);
+    let out = String::from_utf8_lossy(&o.stdout).to_string();
+    let err = String::from_utf8_lossy(&o.stderr).to_string();
+    assert_eq!(o.status.code(), Some(1), "{out}\n{err}");
+    assert!(
+        err.contains(&format!(
+            "--out {}: exists and is not a folder",
+            file.display()
+        )),
+        "{err}"
+    );
+    assert!(!out.contains("leapfrog"), "nothing ran: {out}");
+    let dir = base.join("set");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("earlier.txt"), "kept").unwrap();
+    let o = compare(&dir);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let png = std::fs::read(dir.join("compare.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+    assert_eq!(
+        std::fs::read_to_string(dir.join("earlier.txt")).unwrap(),
+        "kept"
+    );
+    let left: Vec<String> = std::fs::read_dir(&base)
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with('.'))
+        .collect();
+    assert!(left.is_empty(), "temporaries or locks left: {left:?}");
+    let _ = std::fs::remove_dir_all(&base);
+}
