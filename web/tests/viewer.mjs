@@ -113,9 +113,10 @@ try {
     await page.mouse.move(sx + 10 * k, sy - 10 * k);
     await sleep(20);
   }
-  const dragFlag = await until("the dragging flag", (s) => (s.flags & 8) !== 0, 3000).then(() => true, () => false);
   await page.keyboard.press(" ");
   await until("the run", (s) => (s.flags & 1) === 0);
+  // Looked for once frames flow again (a paused server sends few), the pointer still held.
+  const dragFlag = await until("the dragging flag", (s) => (s.flags & 8) !== 0, 5000).then(() => true, () => false);
   const [tx, ty] = [sx + 120, sy - 120];
   let onScreen = Infinity;
   let after = before;
