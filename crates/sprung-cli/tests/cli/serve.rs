@@ -53,11 +53,18 @@ fn serve_listens_serves_and_stops_on_sigterm() {
     assert!(page.contains("<title>sprung serve</title>"));
     let missing = get(&addr, "/no/such/file.js");
     assert!(missing.starts_with("HTTP/1.1 404"), "{missing}");
-    // The simulation is producing frames with no client connected.
-    std::thread::sleep(Duration::from_millis(300));
-    let status = get(&addr, "/api/status");
-    let body = status.split("\r\n\r\n").nth(1).unwrap();
-    let v: serde_json::Value = serde_json::from_str(body).unwrap();
+    // The simulation is producing frames with no client connected (polled for up to 10 s:
+    // a busy machine may run the simulation thread slowly).
+    let waited = Instant::now();
+    let v = loop {
+        std::thread::sleep(Duration::from_millis(100));
+        let status = get(&addr, "/api/status");
+        let body = status.split("\r\n\r\n").nth(1).unwrap();
+        let v: serde_json::Value = serde_json::from_str(body).unwrap();
+        if v["frames"].as_u64().unwrap() > 3 || waited.elapsed() > Duration::from_secs(10) {
+            break v;
+        }
+    };
     assert_eq!(v["clients"], 0);
     assert!(v["frames"].as_u64().unwrap() > 3, "{v}");
 
