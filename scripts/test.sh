@@ -21,9 +21,12 @@ fi
 # compiles: a virtual environment in .venv. Ray: when it cannot be installed, the Ray test
 # skips and says so.
 python="${PYTHON:-python3}"
+[ -x .venv/bin/python ] || "$python" -m venv .venv
+# Every cargo step and the Python build below configure PyO3 for the same interpreter, so
+# the Python package's build reuses what the tests compiled.
+export PYO3_PYTHON="$PWD/.venv/bin/python"
 venv_log=$(mktemp)
 (
-    [ -x .venv/bin/python ] || "$python" -m venv .venv
     .venv/bin/python -m pip install --quiet --disable-pip-version-check "maturin>=1.16,<2" \
         "numpy>=1.21" "tomli>=1.1; python_version < '3.11'" pytest
     .venv/bin/python -m pip install --quiet --disable-pip-version-check "ray>=2.9" ||
@@ -88,9 +91,11 @@ if ! wait "$venv_pid"; then
     exit 1
 fi
 cat "$venv_log"
-# The wheel is stripped (pyproject.toml), so its build needs no debug info.
+# Built with the dev profile, which optimises the engine (opt-level 2; release: 3) and shares
+# its artifacts with the tests just compiled (Cargo.toml): only the glue is compiled again.
+# A user's `pip install` builds the release profile (pyproject.toml).
 # (--no-build-isolation: the maturin just installed builds it; it must be on PATH.)
-CARGO_PROFILE_RELEASE_DEBUG=0 PATH="$PWD/.venv/bin:$PATH" .venv/bin/python -m pip install --quiet \
+MATURIN_PEP517_ARGS="--profile dev" PATH="$PWD/.venv/bin:$PATH" .venv/bin/python -m pip install --quiet \
     --disable-pip-version-check --no-build-isolation --no-deps --force-reinstall ./crates/sprung-py
 .venv/bin/python -m pytest -q -p no:cacheprovider crates/sprung-py/tests
 

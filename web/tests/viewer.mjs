@@ -64,6 +64,15 @@ try {
       await sleep(100);
     }
   };
+  // The pictures are for a person to look at, not checks: a software renderer on a busy
+  // machine may not finish one in time, which is said and does not fail the test.
+  const shot = async (name) => {
+    try {
+      await page.screenshot({ path: join(outDir, name), timeout: 60000 });
+    } catch (e) {
+      console.log(`note: no ${name}: ${e.message.split("\n")[0]}`);
+    }
+  };
   await until("frames", (s) => s.frames > 10);
 
   // The frame counter on the page advances (it is redrawn with the picture, which a
@@ -95,7 +104,7 @@ try {
 
   // Let the cloth hang, then take the picture a newcomer sees.
   await sleep(1500);
-  await page.screenshot({ path: join(outDir, "viewer.png") });
+  await shot("viewer.png");
 
   // Dragging a particle pulls it to the pointer. The last particle (a free corner) is
   // picked while paused, so that it is where the page says; then the simulation runs
@@ -170,7 +179,7 @@ try {
   );
   const warning = blown !== "" && (await page.isVisible("#warning"));
   check("a blow-up shows the warning", warning, blown);
-  if (warning) await page.screenshot({ path: join(outDir, "blowup.png") });
+  if (warning) await shot("blowup.png");
   // Reset goes back to the scene file's own settings, and it runs again.
   await page.click("#warning-reset");
   const r = await until("the reset", (s) => s.unstable === "" && s.integrator === "symplectic_euler", 5000);

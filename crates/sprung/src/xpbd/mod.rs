@@ -10,7 +10,9 @@
 //!    γ = α·β/h (β the spring's damping k_D),
 //!    Δλ = (−C − α̃·λ − γ·n·(Δx_a − Δx_b)) / ((1 + γ)·(w_a + w_b) + α̃),
 //!    x_a += w_a·Δλ·n, x_b −= w_b·Δλ·n, λ += Δλ, with λ = 0 at the start of each substep
-//!    (Δx: the motion of the substep so far); then the tethers (`tethers.rs`), if on;
+//!    (Δx: the motion of the substep so far), after, if tethers are on, the long-range
+//!    limits along rows, columns and ropes (`limits.rs`) and the tethers to the pins
+//!    (`tethers.rs`);
 //! 3. sets v = (x − x_prev)/h (as v* + (x − x*)/h: exact for a particle nothing moved).
 //!
 //! The compliance is α = 1/k unless set per spring ([`XpbdSettings::compliance`]), so a scene
@@ -30,6 +32,7 @@
 //! as with every integrator.
 
 mod colour;
+mod limits;
 mod project;
 mod snapshot;
 mod tethers;
@@ -41,6 +44,7 @@ use crate::parallel;
 use crate::real::{Real, Vec3, Vector3};
 use crate::state::{State, VelocityLayout};
 use colour::Coloured;
+use limits::Limits;
 use project::{Pass, project_all};
 use tethers::Tethers;
 
@@ -51,8 +55,9 @@ pub struct XpbdSettings {
     pub substeps: u32,
     /// Projections of every constraint per substep (≥ 1).
     pub iterations: u32,
-    /// Long-range attachments: each free particle at most its rest distance along the
-    /// springs from its nearest pin.
+    /// Long-range constraints: each free particle at most its rest distance from the pins
+    /// (every pin, up to four; else the nearest), and particles 2, 4, 8, … apart along a
+    /// cloth's rows and columns or a rope at most the rest lengths between them apart.
     pub tethers: bool,
     /// Compliance α (m/N) of each spring, in spring order; `None` (or an empty list) means
     /// 1/k. 0 makes a spring inextensible.
@@ -111,6 +116,9 @@ impl XpbdSettings {
 pub(crate) struct Built<R: Real> {
     constraints: Coloured<R>,
     tethers: Tethers<R>,
+    /// The long-range limits along rows, columns and ropes (with the tethers; `None` until
+    /// built, and after a snapshot is restored: they follow from the model alone).
+    limits: Option<Limits<R>>,
     /// The spring ends it was built for (to follow the compliances when springs break).
     a: Vec<u32>,
     b: Vec<u32>,
@@ -165,6 +173,16 @@ impl<R: Real> Xpbd<R> {
         self.built.as_ref().map_or(0, |b| b.tethers.len())
     }
 
+    /// Number of long-range limits along rows, columns and ropes (0 before the first use
+    /// or when tethers are off).
+    #[must_use]
+    pub fn limit_count(&self) -> usize {
+        self.built
+            .as_ref()
+            .and_then(|b| b.limits.as_ref())
+            .map_or(0, Limits::len)
+    }
+
     /// Builds (or rebuilds, when springs were removed or pins changed) what the solver
     /// needs; refreshes the rest lengths when the springs have plastic limits.
     fn prepare(&mut self, model: &Model<R>) {
@@ -199,9 +217,11 @@ impl<R: Real> Xpbd<R> {
             } else {
                 Tethers::default()
             };
+            let limits = self.settings.tethers.then(|| Limits::build(model));
             self.built = Some(Built {
                 constraints,
                 tethers,
+                limits,
                 a: sp.a.clone(),
                 b: sp.b.clone(),
             });
@@ -211,8 +231,14 @@ impl<R: Real> Xpbd<R> {
         if self.settings.tethers && !built.tethers.pins_match(model) {
             built.tethers = Tethers::build(model);
         }
+        if self.settings.tethers && built.limits.is_none() {
+            built.limits = Some(Limits::build(model));
+        }
         if !sp.limits.is_empty() {
             built.constraints.refresh_rest_lengths(sp);
+            if let Some(l) = &mut built.limits {
+                l.refresh(model);
+            }
         }
     }
 }

@@ -1,9 +1,11 @@
 //! One sweep over the constraints: the colours one after another, each in parallel in fixed
 //! chunks, each chunk group by group (one compliance and damping per group, so the inner
-//! loop streams only ends and rest lengths); then the tethers.
+//! loop streams only ends and rest lengths), after the long-range limits and the tethers.
 
 use super::Built;
 use super::colour::{Coloured, Group};
+use super::limits::Limits;
+use super::tethers::Tethers;
 use crate::real::Precision;
 use crate::real::{Real, Vec3};
 use crate::simd::{Simd, Wide};
@@ -379,7 +381,10 @@ fn for_chunks(par: bool, len: usize, f: impl Fn(usize, usize) + Sync + Send) {
     }
 }
 
-/// Projects every constraint once, colour by colour, then the tethers.
+/// Projects every constraint once: the long-range limits (coarsest span first) and the
+/// tethers, then the distance constraints, colour by colour. Each spring is projected last,
+/// so a pass ends with the local shape right (on the stiff-cloth bench this order gave a
+/// lower maximum and mean strain than limits-last at every setting tried).
 pub(super) fn project_all<R: Real>(
     built: &mut Built<R>,
     x: &mut [Vec3<R>],
@@ -393,8 +398,12 @@ pub(super) fn project_all<R: Real>(
         pass.x_prev.len(),
         "one start position per particle"
     );
-    let c = &mut built.constraints;
     let xs = Shared(crate::integrators::flat_mut::<R>(x).as_mut_ptr());
+    if let Some(l) = &built.limits {
+        project_limits(l, xs, pass.w, par);
+    }
+    project_tethers(&built.tethers, xs, par);
+    let c = &mut built.constraints;
     let lam = Shared(c.lambda.as_mut_ptr());
     let c = &*c;
     assert_eq!(c.lambda.len(), c.len(), "one λ per constraint");
@@ -413,19 +422,59 @@ pub(super) fn project_all<R: Real>(
             });
         });
     }
-    let t = &built.tethers;
-    if t.len() > 0 {
-        for_chunks(par, t.len(), |s, e| {
+}
+
+/// |x_b − x_a| ≤ L for each limit, colour by colour: the ends moved along their line in
+/// proportion to their inverse masses.
+fn project_limits<R: Real>(l: &Limits<R>, xs: Shared<R>, w: &[R], par: bool) {
+    for col in 0..l.colours() {
+        let lo = l.colour[col];
+        for_chunks(par, l.colour[col + 1] - lo, |s, e| {
             let x = xs.get();
-            for k in s..e {
-                let (i, p) = (t.particle[k] as usize, t.pin[k] as usize);
-                // SAFETY: tether particles are distinct and free, pins are never written.
+            for k in lo + s..lo + e {
+                let [a, b] = l.ends[k];
+                let (a, b) = (a as usize, b as usize);
+                let (wa, wb) = (w[a], w[b]);
+                let wsum = wa + wb;
+                // SAFETY: the limits of a colour share no particle (one task writes each),
+                // and their ends are particles (built from the model's bodies).
+                unsafe {
+                    let pa = x.add(3 * a);
+                    let pb = x.add(3 * b);
+                    let d = [*pb - *pa, *pb.add(1) - *pa.add(1), *pb.add(2) - *pa.add(2)];
+                    let len2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+                    let length = l.length[k];
+                    if len2 > length * length && wsum > R::zero() {
+                        let len = len2.sqrt();
+                        let f = (len - length) / (len * wsum);
+                        for (q, dq) in d.into_iter().enumerate() {
+                            *pa.add(q) += wa * f * dq;
+                            *pb.add(q) -= wb * f * dq;
+                        }
+                    }
+                }
+            }
+        });
+    }
+}
+
+/// |x_i − x_pin| ≤ L for each tether: the particle moved towards the pin.
+fn project_tethers<R: Real>(t: &Tethers<R>, xs: Shared<R>, par: bool) {
+    // Chunks of particles: each particle's tethers, in order, in one task.
+    for_chunks(par, t.particles(), |s, e| {
+        let x = xs.get();
+        for k in s..e {
+            let i = t.particle[k] as usize;
+            for q in t.offsets[k] as usize..t.offsets[k + 1] as usize {
+                let p = t.pin[q] as usize;
+                // SAFETY: tether particles are distinct and free (one task each), pins are
+                // never written.
                 unsafe {
                     let pi = x.add(3 * i);
                     let pp = x.add(3 * p);
                     let d = [*pi - *pp, *pi.add(1) - *pp.add(1), *pi.add(2) - *pp.add(2)];
                     let len2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-                    let l = t.length[k];
+                    let l = t.length[q];
                     if len2 > l * l {
                         let len = len2.sqrt();
                         let f = (len - l) / len;
@@ -435,8 +484,8 @@ pub(super) fn project_all<R: Real>(
                     }
                 }
             }
-        });
-    }
+        }
+    });
 }
 
 #[cfg(test)]

@@ -40,6 +40,7 @@ pub(super) fn save<R: Real>(x: &Xpbd<R>, w: &mut SnapshotWriter) {
         w.reals(&listed_alpha);
         let t = &b.tethers;
         w.u32s(&t.particle);
+        w.u32s(&t.offsets);
         w.u32s(&t.pin);
         w.reals(&t.length);
         w.u32s(&t.pins);
@@ -156,20 +157,30 @@ pub(super) fn load<R: Real>(x: &mut Xpbd<R>, r: &mut SnapshotReader, n: usize) -
         let what = "xpbd tethers";
         let t = &mut b.tethers;
         t.particle = r.u32s(what)?;
+        t.offsets = r.u32s(what)?;
         t.pin = r.u32s(what)?;
         t.length = r.reals(what)?;
         t.pins = r.u32s(what)?;
-        if t.pin.len() != t.particle.len() || t.length.len() != t.particle.len() {
+        let groups_fit = if t.particle.is_empty() {
+            t.offsets.is_empty() && t.pin.is_empty()
+        } else {
+            t.offsets.len() == t.particle.len() + 1
+                && t.offsets[0] == 0
+                && t.offsets.windows(2).all(|o| o[0] < o[1])
+                && *t.offsets.last().expect("not empty") as usize == t.pin.len()
+        };
+        if !groups_fit || t.length.len() != t.pin.len() {
             return Err(r.error(what, "the tether arrays do not fit together"));
         }
         check_ends(r, what, &t.particle, n)?;
         check_ends(r, what, &t.pin, n)?;
         check_ends(r, what, &t.pins, n)?;
-        let mut once = vec![false; n];
-        for &p in &t.particle {
-            if std::mem::replace(&mut once[p as usize], true) {
-                return Err(r.error(what, format!("particle {p} has two tethers")));
-            }
+        // The parallel projection relies on it: each particle's tethers in one place.
+        if let Some(p) = t.particle.windows(2).find(|p| p[0] >= p[1]) {
+            return Err(r.error(
+                what,
+                format!("particles {} and {} are out of order", p[0], p[1]),
+            ));
         }
         b.a = r.u32s("xpbd springs")?;
         b.b = r.u32s("xpbd springs")?;

@@ -78,6 +78,14 @@ pub fn rich<R: Real>(kind: IntegratorKind) -> World<R> {
     })
     .unwrap();
     w.add_rigid_cluster(&[0, 1, 8], 0.5).unwrap();
+    if kind == IntegratorKind::Xpbd {
+        // With the long-range constraints, which a restored world rebuilds from its model.
+        w.set_xpbd(sprung::XpbdSettings {
+            tethers: true,
+            ..Default::default()
+        })
+        .unwrap();
+    }
     w
 }
 
@@ -202,7 +210,7 @@ fn a_snapshot_of_another_world_is_refused_with_what_differs() {
     bytes[0] = 9;
     assert_eq!(
         refused(&mut w, &Snapshot::from_bytes(bytes)),
-        "snapshot layout: is 9; this sprung reads layout 1"
+        "snapshot layout: is 9; this sprung reads layout 2"
     );
     // Another precision.
     let s32 = rich::<f32>(IntegratorKind::Leapfrog).snapshot();

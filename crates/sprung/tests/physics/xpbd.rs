@@ -388,3 +388,79 @@ fn bad_settings_name_what_is_wrong() {
         IntegratorKind::Xpbd
     );
 }
+
+/// The largest |L − ℓ|/ℓ over the structural springs.
+fn max_structural_strain<R: Real>(w: &World<R>) -> f64 {
+    let sp = &w.model().springs;
+    let x = w.positions();
+    (0..sp.len())
+        .filter(|&s| sp.family[s] == sprung::SpringFamily::Structural)
+        .map(|s| {
+            let l = (x[sp.a[s] as usize] - x[sp.b[s] as usize])
+                .length()
+                .as_f64();
+            let r = sp.rest_length[s].as_f64();
+            ((l - r) / r).abs()
+        })
+        .fold(0.0, f64::max)
+}
+
+/// An inextensible 48 × 48 cloth with no pin and no gravity, spun about its normal at
+/// 5 rad/s (its corners at 1.7 m/s), at 60 Hz × 4 substeps × 1 iteration: the largest
+/// structural strain over half a second. With no pin there are no tethers: only the
+/// long-range limits along the rows and columns act.
+fn spun_cloth(tethers: bool) -> f64 {
+    let side = 48;
+    let mut b = ModelBuilder::new();
+    b.cloth(&ClothDesc {
+        name: "cloth".into(),
+        origin: [0.0, 0.0, 0.0],
+        u: [1.0, 0.0, 0.0],
+        v: [0.0, 0.0, 1.0],
+        width: side,
+        height: side,
+        spacing: 0.01,
+        particle_mass: 0.1,
+        radius: 0.0,
+        structural: SpringParams::new(1e4, 0.0),
+        shear: Some(SpringParams::new(1e4, 0.0)),
+        bending: None,
+        pins: vec![],
+    })
+    .unwrap();
+    let (model, state) = b.finalize::<f64>().unwrap();
+    let springs = model.springs.len();
+    let mut w = World::new(model, state, IntegratorKind::Xpbd, 1.0 / 60.0).unwrap();
+    let centre = 0.01 * (side - 1) as f64 / 2.0;
+    let v: Vec<_> = w
+        .positions()
+        .iter()
+        .map(|p| {
+            let (x, z) = (p.x - centre, p.z - centre);
+            // ω = 5 rad/s about +y: v = ω × r.
+            sprung::Vec3::<f64>::new(5.0 * z, 0.0, -5.0 * x)
+        })
+        .collect();
+    w.set_velocities(&v).unwrap();
+    let mut s = settings(4, 1, Some(0.0), springs);
+    s.tethers = tethers;
+    w.set_xpbd(s).unwrap();
+    let mut worst = 0.0f64;
+    for _ in 0..30 {
+        w.step().unwrap();
+        worst = worst.max(max_structural_strain(&w));
+    }
+    worst
+}
+
+#[test]
+fn long_range_limits_keep_a_spinning_cloth_from_stretching() {
+    let with = spun_cloth(true);
+    let without = spun_cloth(false);
+    // Measured: 5.0 % with the limits, 39 % without (one projection per substep carries a
+    // correction about one spring along a row; the limits carry it across the row).
+    assert!(
+        with < 0.08 && without > 4.0 * with,
+        "largest strain {with} with the limits, {without} without"
+    );
+}

@@ -190,7 +190,12 @@ fn cloth_run<R: Real>(
         notes: match result {
             Err(e) => e.to_string(),
             Ok(()) => format!(
-                "{constraints} constraints; compliance 0 (structural, shear), {BENDING_COMPLIANCE} m/N (bending); strain |L - l|/l over structural"
+                "{constraints} constraints{}; compliance 0 (structural, shear), {BENDING_COMPLIANCE} m/N (bending); strain |L - l|/l over structural",
+                if settings.tethers {
+                    ", tethers to both pins and long-range limits along rows and columns"
+                } else {
+                    ""
+                }
             ),
         },
     })
