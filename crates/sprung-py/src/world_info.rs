@@ -73,7 +73,7 @@ impl PyWorld {
         let inner = self.ensure_built()?;
         Ok(dispatch!(inner, w => {
             let mut names: Vec<String> = w.forces().iter().map(|f| f.name().to_string()).collect();
-            names.extend(w.control().forces.iter().map(|_| "control".to_string()));
+            names.extend(w.forces().control().iter().map(|_| "control".to_string()));
             names
         }))
     }

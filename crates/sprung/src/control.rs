@@ -1,9 +1,8 @@
 //! Control: what the user applies — impulses and teleports queued for the next step
-//! (physics.md §5), events scheduled in time, and control forces (`forces::ControlForce`).
+//! (physics.md §5), events scheduled in time and explosions. Control forces
+//! (`forces::ControlForce`) are forces: the world's force set holds them.
 
 use crate::explosion::ExplosionState;
-use crate::forces::ControlForce;
-use crate::real::Real;
 
 /// An impulse or a teleport.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -28,15 +27,13 @@ pub struct ScheduledEvent {
 
 /// What the user applies to a world.
 #[derive(Debug, Default)]
-pub struct Control<R: Real> {
+pub struct Control {
     /// Discontinuities to apply at the end of the next step, after integration.
     pub queued: Vec<(u32, Discontinuity)>,
     /// Events by time (kept sorted by time).
     pub schedule: Vec<ScheduledEvent>,
     /// Index of the first event of `schedule` not yet applied.
     pub next_event: usize,
-    /// Control forces, evaluated with the other forces.
-    pub forces: Vec<ControlForce<R>>,
     /// Explosions (shock waves), applied with the impulses (explosion.rs).
     pub explosions: Vec<ExplosionState>,
 }

@@ -13,7 +13,7 @@ use crate::control::Control;
 use crate::damping::VelocityDamping;
 use crate::error::{Error, Result, positive};
 use crate::fixed_step::{FixedStepLoop, FrameSteps};
-use crate::forces::{ControlForce, Force, SpringForces};
+use crate::forces::{ControlForce, Force, ForceSet, SpringForces};
 use crate::integrators::{Finite, Integrator, IntegratorKind, SolverSettings, System};
 use crate::model::Model;
 use crate::parallel;
@@ -25,8 +25,9 @@ use crate::state::State;
 pub struct World<R: Real> {
     model: Model<R>,
     state: State<R>,
-    forces: Vec<Box<dyn Force<R>>>,
-    control: Control<R>,
+    /// The forces by kind, control forces included (forces/set.rs).
+    forces: ForceSet<R>,
+    control: Control,
     integrator: Box<dyn Integrator<R>>,
     dt: f64,
     damping: VelocityDamping,
@@ -57,7 +58,6 @@ macro_rules! system {
         System {
             model: &$w.model,
             forces: &mut $w.forces,
-            control: &mut $w.control.forces,
             evaluations: &mut $w.evaluations,
             fused: $w.fused,
         }
@@ -115,10 +115,12 @@ impl<R: Real> World<R> {
         }
         let mut model = model;
         model.rebuild_topology();
+        let mut forces = ForceSet::new();
+        forces.add_springs(SpringForces::<R>::new());
         let mut w = Self {
             model,
             state,
-            forces: vec![Box::new(SpringForces::<R>::new())],
+            forces,
             control: Control::default(),
             integrator: integrator.create::<R>(),
             dt,
@@ -145,11 +147,12 @@ impl<R: Real> World<R> {
         Ok(w)
     }
 
-    /// Adds a force (gravity, drag, …) after those already there.
+    /// Adds a force (gravity, drag, …) after those already there, sorted into the force
+    /// set by the kind it reports (`Force::kind`).
     pub fn add_force(&mut self, force: Box<dyn Force<R>>) {
         self.settle_books();
         let v = self.velocities();
-        self.forces.push(force);
+        self.forces.add(force);
         self.state.v = v;
         self.restart_from_whole_step();
     }
@@ -159,7 +162,7 @@ impl<R: Real> World<R> {
         self.check_particles("control force", &force.particles)?;
         self.settle_books();
         let v = self.velocities();
-        self.control.forces.push(force);
+        self.forces.add_control(force);
         self.state.v = v;
         self.restart_from_whole_step();
         Ok(())

@@ -1,6 +1,6 @@
 //! Uniform gravity (physics.md §4): f_i = m_i·g, U = −Σ m_i g·p_i.
 
-use super::{Force, ForceContext};
+use super::{Force, ForceContext, ForceKind};
 use crate::parallel;
 use crate::real::{Real, Vec3, to_f64, vec3_from};
 
@@ -37,8 +37,10 @@ impl<R: Real> Force<R> for Gravity {
         parallel::for_each(f, |i, fi| *fi += g * mass[i]);
     }
 
-    fn uniform_acceleration(&self) -> Option<[f64; 3]> {
-        Some(self.g)
+    /// Uniform: the force set adds g after dividing the other forces by the mass, which is
+    /// exact and saves a pass (`accumulate` still adds m·g for callers that use it).
+    fn kind(&self) -> ForceKind<'_> {
+        ForceKind::Uniform(self)
     }
 
     fn potential_energy(&self, ctx: &ForceContext<R>) -> Option<f64> {

@@ -2,11 +2,12 @@
 //!
 //! B is a uniform field plus, optionally, the fields of point magnetic dipoles,
 //! B(p) = (μ₀/4π)·(3·r̂(r̂·m) − m)/|r|³ with r = p − position (zero at the dipole itself).
-//! The `boris` integrator asks for B through [`Force::magnetic_field`] and rotates the
+//! The `boris` integrator asks for B through [`Magnetic::add_field`] (the world's force set
+//! keeps magnetic fields apart, [`ForceKind::Magnetic`]) and rotates the
 //! velocity exactly; any other integrator sees an ordinary velocity-dependent force (and
 //! spirals a charge outward, which is why Boris exists).
 
-use super::{Force, ForceContext};
+use super::{Force, ForceContext, ForceKind};
 use crate::error::{Result, finite3};
 use crate::parallel;
 use crate::real::{Real, Vec3, Vector3, vec3_from};
@@ -70,6 +71,11 @@ impl Magnetic {
         }
         b
     }
+
+    /// Adds B (tesla) at each position `x[i]` into `b[i]`.
+    pub fn add_field<R: Real>(&self, x: &[Vec3<R>], b: &mut [Vec3<R>]) {
+        parallel::for_each(b, |i, bi| *bi += self.field_at::<R>(x[i]));
+    }
 }
 
 impl<R: Real> Force<R> for Magnetic {
@@ -86,13 +92,9 @@ impl<R: Real> Force<R> for Magnetic {
         });
     }
 
-    fn is_magnetic(&self) -> bool {
-        true
-    }
-
-    fn magnetic_field(&self, ctx: &ForceContext<R>, b: &mut [Vec3<R>]) {
-        let x = ctx.x;
-        parallel::for_each(b, |i, bi| *bi += self.field_at::<R>(x[i]));
+    /// Magnetic: the `boris` integrator leaves it out of the accelerations and rotates.
+    fn kind(&self) -> ForceKind<'_> {
+        ForceKind::Magnetic(self)
     }
 
     fn as_any(&self) -> &dyn std::any::Any {

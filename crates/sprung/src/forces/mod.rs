@@ -15,6 +15,7 @@ mod nbody;
 mod octree;
 mod pairwise;
 mod pressure;
+mod set;
 mod springs;
 mod wind;
 
@@ -22,6 +23,7 @@ pub use control::{ControlForce, ControlProfile, ParticleClosure, interpolate};
 pub use drag::Drag;
 pub use gravity::Gravity;
 pub use pressure::{Ambient, Pressure, enclosed_volume};
+pub use set::{ForceGroup, ForceKind, ForceSet, Magnetism};
 pub use springs::{SpringEnergy, SpringForces};
 
 pub use air_drag::AirDrag;
@@ -70,22 +72,10 @@ pub trait Force<R: Real>: Send + Sync {
     fn is_external(&self) -> bool {
         false
     }
-    /// Whether this force is the magnetic q·v×B of [`magnetic_field`](Self::magnetic_field):
-    /// the `boris` integrator then leaves it out of the accelerations and rotates instead.
-    fn is_magnetic(&self) -> bool {
-        false
-    }
-    /// Adds this force's magnetic field B, tesla, at each position into `b` (magnetic forces only).
-    fn magnetic_field(&self, _ctx: &ForceContext<R>, _b: &mut [Vec3<R>]) {}
-    /// The acceleration this force gives every particle alike, m/s², if it is one (uniform
-    /// gravity): the engine then adds it after dividing the other forces by the mass, which
-    /// is exact and saves a pass. `accumulate` must still add m·a for callers that use it.
-    fn uniform_acceleration(&self) -> Option<[f64; 3]> {
-        None
-    }
-    /// The model's springs, for the fused spring-and-update pass of the integrators.
-    fn spring_forces(&mut self) -> Option<&mut SpringForces<R>> {
-        None
+    /// What this force is to the world's [`ForceSet`], which sorts it by this once, when
+    /// it is added. Default: [`ForceKind::Other`], a force summed as it is.
+    fn kind(&self) -> ForceKind<'_> {
+        ForceKind::Other
     }
     /// The force as `Any`, for code that needs to know what a force is (closed forms, bindings).
     fn as_any(&self) -> &dyn std::any::Any;

@@ -18,7 +18,7 @@ use std::sync::Mutex;
 
 use rayon::prelude::*;
 
-use super::{Force, ForceContext};
+use super::{Force, ForceContext, ForceKind};
 use crate::integrators::FusedUpdate;
 use crate::model::{Model, Springs};
 use crate::parallel;
@@ -431,8 +431,8 @@ impl<R: Real> Force<R> for SpringForces<R> {
         }
     }
 
-    fn spring_forces(&mut self) -> Option<&mut SpringForces<R>> {
-        Some(self)
+    fn kind(&self) -> ForceKind<'_> {
+        ForceKind::Springs
     }
 
     fn potential_energy(&self, ctx: &ForceContext<R>) -> Option<f64> {

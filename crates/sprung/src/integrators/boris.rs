@@ -4,7 +4,7 @@
 //! One step from (x_n, v_n):
 //!   x_{n+1/2} = x_n + v_n·dt/2;
 //!   a = the non-magnetic acceleration at x_{n+1/2} (electric field, gravity, springs, ...),
-//!   B = the magnetic field there (forces with `is_magnetic`);
+//!   B = the magnetic field there (the force set's magnetic fields);
 //!   v⁻ = c·v_n + a·dt/2 (c: velocity damping);
 //!   rotation with t = (q/m)·B·dt/2, s = 2t/(1 + |t|²): v' = v⁻ + v⁻×t, v⁺ = v⁻ + v'×s;
 //!   v_{n+1} = v⁺ + a·dt/2;  x_{n+1} = x_{n+1/2} + v_{n+1}·dt/2.
@@ -17,10 +17,12 @@
 //! v_n + (v_n − v_{n−1})/2, from the last step's change (none after a start, an impulse or
 //! a teleport), which keeps them second order.
 
+use super::kept::Kept;
 use super::{Finite, Integrator, IntegratorKind, System, axpy, scratch};
 use crate::error::Result;
 use crate::parallel;
 use crate::real::{Real, Vec3, Vector3};
+use crate::snapshot::{SnapshotReader, SnapshotWriter};
 use crate::state::State;
 
 /// The Boris pusher (drift–kick–drift).
@@ -32,9 +34,8 @@ pub struct Boris<R: Real> {
     b: Vec<Vec3<R>>,
     /// Predicted mid-step velocities.
     v_mid: Vec<Vec3<R>>,
-    /// Velocity change of the last step, v_{n} − v_{n−1}, valid when `fresh`.
-    dv: Vec<Vec3<R>>,
-    fresh: bool,
+    /// Velocity change of the last step, v_{n} − v_{n−1}, valid when fresh.
+    dv: Kept<R>,
 }
 
 /// The Boris rotation of `v` by t = `qm_half_dt`·B.
@@ -50,18 +51,12 @@ impl<R: Real> Integrator<R> for Boris<R> {
         IntegratorKind::Boris
     }
 
-    fn save_state(&self, w: &mut crate::snapshot::SnapshotWriter) {
-        crate::snapshot::save_cached::<R>(w, &self.dv, self.fresh);
+    fn save_state(&self, w: &mut SnapshotWriter) {
+        self.dv.save(w);
     }
 
-    fn load_state(
-        &mut self,
-        r: &mut crate::snapshot::SnapshotReader,
-        particles: usize,
-    ) -> Result<()> {
-        (self.dv, self.fresh) =
-            crate::snapshot::load_cached::<R>(r, "boris velocity change", particles)?;
-        Ok(())
+    fn load_state(&mut self, r: &mut SnapshotReader, particles: usize) -> Result<()> {
+        self.dv.load(r, "boris velocity change", particles)
     }
 
     fn step(&mut self, sys: &mut System<R>, state: &mut State<R>, dt: R, damping: R) -> Finite {
@@ -70,8 +65,8 @@ impl<R: Real> Integrator<R> for Boris<R> {
         scratch(&mut self.a, n);
         scratch(&mut self.b, n);
         scratch(&mut self.v_mid, n);
-        if self.fresh {
-            let (dv, v) = (&self.dv, &state.v);
+        if self.dv.fresh {
+            let (dv, v) = (&self.dv.values, &state.v);
             parallel::for_each(&mut self.v_mid, |i, vm| *vm = v[i] + dv[i] * R::lit(0.5));
         } else {
             self.v_mid.copy_from_slice(&state.v);
@@ -81,8 +76,8 @@ impl<R: Real> Integrator<R> for Boris<R> {
         sys.acceleration_without_magnetic(t_mid, &state.x, &self.v_mid, &mut self.a);
         let magnetic = sys.magnetic_field(t_mid, &state.x, &self.v_mid, &mut self.b);
         let (a, b, model) = (&self.a, &self.b, sys.model);
-        scratch(&mut self.dv, n);
-        parallel::for_each2(&mut state.v, &mut self.dv, |i, v, dv| {
+        scratch(&mut self.dv.values, n);
+        parallel::for_each2(&mut state.v, &mut self.dv.values, |i, v, dv| {
             let old = *v;
             let mut w = *v * damping + a[i] * h;
             let qm = model.charge[i] * model.inv_mass[i];
@@ -93,7 +88,7 @@ impl<R: Real> Integrator<R> for Boris<R> {
             *dv = *v - old;
         });
         axpy(&mut state.x, &state.v, h);
-        self.fresh = true;
+        self.dv.fresh = true;
         Finite::Unchecked
     }
 
@@ -110,13 +105,13 @@ impl<R: Real> Integrator<R> for Boris<R> {
         state.v[i] = v;
         // The last velocity change predicts the mid-step velocity; a stage's change is not
         // one to extrapolate.
-        if let Some(dv) = self.dv.get_mut(i) {
+        if let Some(dv) = self.dv.values.get_mut(i) {
             *dv = Vec3::<R>::ZERO;
         }
     }
 
     fn invalidate(&mut self) {
-        self.fresh = false;
+        self.dv.fresh = false;
     }
 
     fn change_dt(
@@ -128,7 +123,7 @@ impl<R: Real> Integrator<R> for Boris<R> {
     ) -> Result<()> {
         // The last change was over `old`; over `new` it scales (keeps the prediction first order).
         let k = new / old;
-        parallel::for_each(&mut self.dv, |_, dv| *dv *= k);
+        parallel::for_each(&mut self.dv.values, |_, dv| *dv *= k);
         Ok(())
     }
 }

@@ -11,12 +11,15 @@
 //! Both store whole-step velocities, so impulses, teleports and changes of dt are the
 //! trait's defaults.
 
-use super::{Finite, FusedUpdate, Integrator, IntegratorKind, System, axpy, scratch};
-use crate::parallel;
+use super::{
+    Finite, FusedStep, FusedUpdate, Integrator, IntegratorKind, System, axpy, kick, scratch,
+};
 use crate::real::{Real, Vec3};
 use crate::state::State;
 
-/// The Euler pair: forward Euler when `SYMPLECTIC` is false, symplectic Euler when true.
+/// The Euler pair, parametrised by the order of the two updates: the position moves
+/// before the velocity (forward Euler) when `SYMPLECTIC` is false, after it (symplectic
+/// Euler) when true.
 #[derive(Debug, Default)]
 pub struct EulerMethod<R: Real, const SYMPLECTIC: bool> {
     a: Vec<Vec3<R>>,
@@ -44,17 +47,15 @@ impl<R: Real, const SYMPLECTIC: bool> Integrator<R> for EulerMethod<R, SYMPLECTI
         } else {
             FusedUpdate::Euler { dt, damping }
         };
-        let fused = sys.fused_step(*t, x, v, &mut self.a, update);
-        if let Some(bad) = fused {
-            return Finite::Checked(bad);
+        if let FusedStep::Done(finite) = sys.fused_step(*t, x, v, &mut self.a, update) {
+            return finite;
         }
         scratch(&mut self.a, state.len());
         sys.acceleration(state.t, &state.x, &state.v, &mut self.a);
         if !SYMPLECTIC {
             axpy(&mut state.x, &state.v, dt);
         }
-        let a = &self.a;
-        parallel::for_each(&mut state.v, |i, vi| *vi = *vi * damping + a[i] * dt);
+        kick(&mut state.v, &self.a, dt, damping);
         if SYMPLECTIC {
             axpy(&mut state.x, &state.v, dt);
         }

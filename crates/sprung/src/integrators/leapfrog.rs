@@ -9,30 +9,21 @@
 //! velocity about the current whole-step velocity, so nothing is silently wrong; the run
 //! is then still second order, but exact reversibility holds only across steps of one dt.
 
-use super::{Finite, Integrator, IntegratorKind, System, axpy, scratch};
+use super::kept::Kept;
+use super::{Finite, Integrator, IntegratorKind, System, axpy, kick, scratch};
 use crate::error::Result;
 use crate::parallel;
 use crate::real::{Real, Vec3};
+use crate::snapshot::{SnapshotReader, SnapshotWriter};
 use crate::state::{State, VelocityLayout};
 
 /// Leapfrog with a staggered velocity.
 #[derive(Debug, Default)]
 pub struct Leapfrog<R: Real> {
-    /// a_n at the current positions, valid when `fresh`.
-    a: Vec<Vec3<R>>,
+    /// a_n at the current positions, valid when fresh.
+    a: Kept<R>,
     /// Predicted whole-step velocity (scratch).
     v_pred: Vec<Vec3<R>>,
-    fresh: bool,
-}
-
-impl<R: Real> Leapfrog<R> {
-    fn ensure_acceleration(&mut self, sys: &mut System<R>, state: &State<R>) {
-        if !self.fresh {
-            scratch(&mut self.a, state.len());
-            sys.acceleration(state.t, &state.x, &state.v, &mut self.a);
-            self.fresh = true;
-        }
-    }
 }
 
 impl<R: Real> Integrator<R> for Leapfrog<R> {
@@ -40,42 +31,34 @@ impl<R: Real> Integrator<R> for Leapfrog<R> {
         IntegratorKind::Leapfrog
     }
 
-    fn save_state(&self, w: &mut crate::snapshot::SnapshotWriter) {
-        crate::snapshot::save_cached::<R>(w, &self.a, self.fresh);
+    fn save_state(&self, w: &mut SnapshotWriter) {
+        self.a.save(w);
     }
 
-    fn load_state(
-        &mut self,
-        r: &mut crate::snapshot::SnapshotReader,
-        particles: usize,
-    ) -> Result<()> {
-        (self.a, self.fresh) =
-            crate::snapshot::load_cached::<R>(r, "leapfrog acceleration", particles)?;
-        Ok(())
+    fn load_state(&mut self, r: &mut SnapshotReader, particles: usize) -> Result<()> {
+        self.a.load(r, "leapfrog acceleration", particles)
     }
 
     fn start(&mut self, sys: &mut System<R>, state: &mut State<R>, dt: R) {
         state.x_prev.clear();
-        scratch(&mut self.a, state.len());
-        sys.acceleration(state.t, &state.x, &state.v, &mut self.a);
-        self.fresh = true;
-        let (a, h) = (&self.a, dt * R::lit(0.5));
+        self.a.compute(sys, state.t, &state.x, &state.v);
+        let (a, h) = (&self.a.values, dt * R::lit(0.5));
         parallel::for_each(&mut state.v, |i, vi| *vi -= a[i] * h);
         state.layout = VelocityLayout::HalfStepBehind;
     }
 
     fn step(&mut self, sys: &mut System<R>, state: &mut State<R>, dt: R, damping: R) -> Finite {
-        self.ensure_acceleration(sys, state);
-        let a = &self.a;
-        parallel::for_each(&mut state.v, |i, vi| *vi = *vi * damping + a[i] * dt);
+        self.a.ensure(sys, state);
+        kick(&mut state.v, &self.a.values, dt, damping);
         axpy(&mut state.x, &state.v, dt);
         // Velocity-dependent forces (spring damping, drag) see the whole-step velocity
         // predicted with the last acceleration, v_{n+1/2} + a_n·dt/2 (error O(dt²)), not the
         // half-step velocity (error O(dt), which would make damped runs first order).
         scratch(&mut self.v_pred, state.len());
-        let (a, v, h) = (&self.a, &state.v, dt * R::lit(0.5));
+        let (a, v, h) = (&self.a.values, &state.v, dt * R::lit(0.5));
         parallel::for_each(&mut self.v_pred, |i, p| *p = v[i] + a[i] * h);
-        sys.acceleration(state.t + dt.as_f64(), &state.x, &self.v_pred, &mut self.a);
+        self.a
+            .compute(sys, state.t + dt.as_f64(), &state.x, &self.v_pred);
         Finite::Unchecked
     }
 
@@ -88,18 +71,18 @@ impl<R: Real> Integrator<R> for Leapfrog<R> {
         v: Vec3<R>,
         dt: R,
     ) {
-        self.ensure_acceleration(sys, state);
+        self.a.ensure(sys, state);
         state.x[i] = x;
-        state.v[i] = v - self.a[i] * (dt * R::lit(0.5));
+        state.v[i] = v - self.a.values[i] * (dt * R::lit(0.5));
     }
 
     fn invalidate(&mut self) {
-        self.fresh = false;
+        self.a.fresh = false;
     }
 
     fn velocity(&mut self, sys: &mut System<R>, state: &State<R>, dt: R, out: &mut [Vec3<R>]) {
-        self.ensure_acceleration(sys, state);
-        let (a, v, h) = (&self.a, &state.v, dt * R::lit(0.5));
+        self.a.ensure(sys, state);
+        let (a, v, h) = (&self.a.values, &state.v, dt * R::lit(0.5));
         parallel::for_each(out, |i, o| *o = v[i] + a[i] * h);
     }
 
@@ -110,11 +93,11 @@ impl<R: Real> Integrator<R> for Leapfrog<R> {
         old: R,
         new: R,
     ) -> Result<()> {
-        self.ensure_acceleration(sys, state);
+        self.a.ensure(sys, state);
         // v_whole = v_{−old/2} + a·old/2, then v_{−new/2} = v_whole − a·new/2.
-        let (a, h) = (&self.a, (old - new) * R::lit(0.5));
+        let (a, h) = (&self.a.values, (old - new) * R::lit(0.5));
         parallel::for_each(&mut state.v, |i, vi| *vi += a[i] * h);
-        self.fresh = false;
+        self.a.fresh = false;
         Ok(())
     }
 }

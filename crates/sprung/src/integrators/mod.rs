@@ -9,9 +9,11 @@
 mod boris;
 mod euler;
 mod implicit_euler;
+mod kept;
 mod leapfrog;
 mod reversible_leapfrog;
 mod rk4;
+mod system;
 mod velocity_verlet;
 mod verlet;
 
@@ -21,14 +23,13 @@ pub use implicit_euler::{ImplicitEuler, SolverReport, SolverSettings};
 pub use leapfrog::Leapfrog;
 pub use reversible_leapfrog::{GRID_BITS, ReversibleLeapfrog, check_reversible, grid_spacing};
 pub use rk4::Rk4;
+pub use system::{Finite, FusedStep, System};
 pub use velocity_verlet::VelocityVerlet;
 pub use verlet::Verlet;
 
 use crate::error::{Error, Result};
-use crate::forces::{ControlForce, Force, ForceContext};
-use crate::model::Model;
 use crate::parallel;
-use crate::real::{Real, Vec3, Vector3, vec3_from};
+use crate::real::{Real, Vec3, Vector3};
 use crate::snapshot::{SnapshotReader, SnapshotWriter};
 use crate::state::{State, VelocityLayout};
 
@@ -180,215 +181,6 @@ impl std::fmt::Display for IntegratorKind {
     }
 }
 
-/// What an integrator may ask of the world: accelerations a(t, x, v).
-pub struct System<'a, R: Real> {
-    /// The model.
-    pub model: &'a Model<R>,
-    /// All forces, in the order they are added.
-    pub forces: &'a mut [Box<dyn Force<R>>],
-    /// The control forces, evaluated after `forces`.
-    pub control: &'a mut [ControlForce<R>],
-    /// Counts force evaluations.
-    pub evaluations: &'a mut u64,
-    /// Whether integrators may use the fused spring-and-update pass ([`System::fused_step`]).
-    pub fused: bool,
-}
-
-/// What a step already knows about the finiteness of the new state.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Finite {
-    /// Nothing: the world checks every position and velocity.
-    Unchecked,
-    /// Checked during the step: the first particle whose position or velocity is not
-    /// finite, if any.
-    Checked(Option<usize>),
-}
-
-impl<R: Real> System<'_, R> {
-    /// Writes a_i = w_i·Σ f_i(t, x, v) into `a` (zero for pinned particles).
-    pub fn acceleration(&mut self, t: f64, x: &[Vec3<R>], v: &[Vec3<R>], a: &mut [Vec3<R>]) {
-        self.accelerations(t, x, v, a, true);
-    }
-
-    /// As [`acceleration`](Self::acceleration) but without the magnetic forces
-    /// (`Force::is_magnetic`), which the Boris integrator applies as a rotation.
-    pub fn acceleration_without_magnetic(
-        &mut self,
-        t: f64,
-        x: &[Vec3<R>],
-        v: &[Vec3<R>],
-        a: &mut [Vec3<R>],
-    ) {
-        self.accelerations(t, x, v, a, false);
-    }
-
-    /// As [`acceleration`](Self::acceleration) but without the springs, which the XPBD
-    /// solver turns into constraints: a_i = w_i·Σ f_i + the uniform accelerations over every
-    /// other force and the control forces (zero for pinned particles).
-    pub fn acceleration_without_springs(
-        &mut self,
-        t: f64,
-        x: &[Vec3<R>],
-        v: &[Vec3<R>],
-        a: &mut [Vec3<R>],
-    ) {
-        *self.evaluations += 1;
-        a.fill(Vec3::<R>::ZERO);
-        let ctx = ForceContext {
-            model: self.model,
-            t,
-            x,
-            v,
-        };
-        let g = self.other_forces(&ctx, a, true);
-        let w = &self.model.inv_mass;
-        parallel::for_each(a, |i, ai| {
-            *ai = if w[i] == R::zero() {
-                Vec3::<R>::ZERO
-            } else {
-                *ai * w[i] + g
-            }
-        });
-    }
-
-    /// Writes the magnetic field B (tesla) of the magnetic forces at `x` into `b`; returns
-    /// whether there is any magnetic force (`b` is all zero when there is none).
-    pub fn magnetic_field(
-        &mut self,
-        t: f64,
-        x: &[Vec3<R>],
-        v: &[Vec3<R>],
-        b: &mut [Vec3<R>],
-    ) -> bool {
-        b.fill(Vec3::<R>::ZERO);
-        let ctx = ForceContext {
-            model: self.model,
-            t,
-            x,
-            v,
-        };
-        let mut any = false;
-        for force in self.forces.iter().filter(|f| f.is_magnetic()) {
-            force.magnetic_field(&ctx, b);
-            any = true;
-        }
-        any
-    }
-
-    fn accelerations(
-        &mut self,
-        t: f64,
-        x: &[Vec3<R>],
-        v: &[Vec3<R>],
-        a: &mut [Vec3<R>],
-        magnetic: bool,
-    ) {
-        *self.evaluations += 1;
-        a.fill(Vec3::<R>::ZERO);
-        let ctx = ForceContext {
-            model: self.model,
-            t,
-            x,
-            v,
-        };
-        // The order is fixed, and the same as the fused pass: every other force in the order
-        // added, the control forces, then the springs; then a = w·f + the uniform
-        // accelerations.
-        let g = self.other_forces(&ctx, a, magnetic);
-        for force in self.forces.iter_mut().filter(|f| is_springs(&***f)) {
-            force.accumulate(&ctx, a);
-        }
-        // A pinned particle gets exactly zero, even when a force is infinite (inf·0 = NaN).
-        let w = &self.model.inv_mass;
-        parallel::for_each(a, |i, ai| {
-            *ai = if w[i] == R::zero() {
-                Vec3::<R>::ZERO
-            } else {
-                *ai * w[i] + g
-            }
-        });
-    }
-
-    /// Adds every force but the springs and the uniform accelerations into `f`, then the
-    /// control forces; returns the sum of the uniform accelerations.
-    fn other_forces(
-        &mut self,
-        ctx: &ForceContext<R>,
-        f: &mut [Vec3<R>],
-        magnetic: bool,
-    ) -> Vec3<R> {
-        let mut g = [0.0f64; 3];
-        for force in self
-            .forces
-            .iter_mut()
-            .filter(|f| magnetic || !f.is_magnetic())
-        {
-            if is_springs(&**force) {
-                continue;
-            }
-            match force.uniform_acceleration() {
-                Some(u) => (0..3).for_each(|k| g[k] += u[k]),
-                None => force.accumulate(ctx, f),
-            }
-        }
-        for force in self.control.iter_mut() {
-            force.accumulate(ctx, f);
-        }
-        vec3_from::<R>(g)
-    }
-
-    /// One pass that sums the forces at (t, x, v) and updates each particle while its chunk
-    /// is in cache: `update` is applied with the same a_i as
-    /// [`acceleration`](Self::acceleration) gives (bit for bit). The forces other than springs and uniform accelerations, if any,
-    /// are summed into `scratch` first. Returns `None` (having done nothing) when the fused
-    /// pass is off or the model's springs are not a force of this system; otherwise the
-    /// first particle whose update was not finite.
-    pub fn fused_step(
-        &mut self,
-        t: f64,
-        x: &mut [Vec3<R>],
-        v: &mut [Vec3<R>],
-        scratch_f: &mut Vec<Vec3<R>>,
-        update: FusedUpdate<R>,
-    ) -> Option<Option<usize>> {
-        if !self.fused || self.forces.iter().filter(|f| is_springs(&***f)).count() != 1 {
-            return None;
-        }
-        *self.evaluations += 1;
-        let others = !self.control.is_empty()
-            || self
-                .forces
-                .iter()
-                .any(|f| !is_springs(&**f) && f.uniform_acceleration().is_none());
-        let g;
-        let base = if others {
-            scratch(scratch_f, x.len());
-            scratch_f.fill(Vec3::<R>::ZERO);
-            let ctx = ForceContext {
-                model: self.model,
-                t,
-                x: &*x,
-                v: &*v,
-            };
-            g = self.other_forces(&ctx, scratch_f, true);
-            Some(scratch_f.as_mut_slice())
-        } else {
-            let mut sum = [0.0f64; 3];
-            for u in self.forces.iter().filter_map(|f| f.uniform_acceleration()) {
-                (0..3).for_each(|k| sum[k] += u[k]);
-            }
-            g = vec3_from::<R>(sum);
-            None
-        };
-        let springs = self
-            .forces
-            .iter_mut()
-            .find_map(|f| f.spring_forces())
-            .expect("counted above");
-        Some(springs.fused_update(self.model, x, v, base, g, update))
-    }
-}
-
 /// One time-stepping method. Called by `World`; users pick one by [`IntegratorKind`].
 pub trait Integrator<R: Real>: Send + Sync {
     /// Which integrator this is.
@@ -519,14 +311,14 @@ pub trait SpringConstraints<R: Real> {
     fn set_energy_tracking(&mut self, on: bool);
 }
 
-/// Whether a force is the model's springs (summed last, and fused with the update).
-fn is_springs<R: Real>(f: &dyn Force<R>) -> bool {
-    f.as_any().is::<crate::forces::SpringForces<R>>()
-}
-
-/// `x[i] += v[i]·h` for every particle.
+/// `x[i] += v[i]·h` for every particle (a drift when `v` is a velocity).
 pub(crate) fn axpy<R: Real>(x: &mut [Vec3<R>], v: &[Vec3<R>], h: R) {
     parallel::for_each(x, |i, xi| *xi += v[i] * h);
+}
+
+/// The kick `v[i] ← c·v[i] + a[i]·dt` for every particle (c: the velocity damping factor).
+pub(crate) fn kick<R: Real>(v: &mut [Vec3<R>], a: &[Vec3<R>], dt: R, damping: R) {
+    parallel::for_each(v, |i, vi| *vi = *vi * damping + a[i] * dt);
 }
 
 /// The particle update of a fused step (see [`System::fused_step`]): what symplectic Euler and

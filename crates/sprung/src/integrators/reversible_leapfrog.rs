@@ -34,7 +34,7 @@
 use super::{Finite, Integrator, IntegratorKind, System, scratch};
 use crate::damping::VelocityDamping;
 use crate::error::{Error, Result};
-use crate::forces::{Electric, Gravity, NBodyGravity, Pressure, SpringForces};
+use crate::forces::{Electric, ForceGroup, NBodyGravity, Pressure};
 use crate::parallel;
 use crate::real::{Real, Vec3, Vector3, to_f64, vec3_from};
 use crate::state::{State, VelocityLayout};
@@ -400,27 +400,30 @@ pub fn check_reversible<R: Real>(world: &World<R>) -> Result<()> {
     if world.damping() != VelocityDamping::None {
         return refuse("the scene's velocity damping (drag) depends on velocity".into());
     }
-    for f in world.forces() {
-        let any = f.as_any();
-        if any.is::<SpringForces<R>>() {
-            let sp = &world.model().springs;
-            if let Some(s) = sp.damping.iter().position(|&d| d != R::zero()) {
-                return refuse(format!(
-                    "spring {s} has damping {} N·s/m, which depends on velocity",
-                    sp.damping[s].as_f64()
-                ));
+    for (group, f) in world.forces().kinds() {
+        match group {
+            ForceGroup::Springs => {
+                let sp = &world.model().springs;
+                if let Some(s) = sp.damping.iter().position(|&d| d != R::zero()) {
+                    return refuse(format!(
+                        "spring {s} has damping {} N·s/m, which depends on velocity",
+                        sp.damping[s].as_f64()
+                    ));
+                }
             }
-            continue;
-        }
-        let positional = any.is::<Gravity>()
-            || any.is::<NBodyGravity<R>>()
-            || any.is::<Electric<R>>()
-            || any.is::<Pressure<R>>();
-        if !positional || f.is_external() {
-            return refuse(format!("force `{}` depends on velocity or time", f.name()));
+            ForceGroup::Uniform => {}
+            ForceGroup::Magnetic | ForceGroup::Other => {
+                let any = f.as_any();
+                let positional = any.is::<NBodyGravity<R>>()
+                    || any.is::<Electric<R>>()
+                    || any.is::<Pressure<R>>();
+                if !positional || f.is_external() {
+                    return refuse(format!("force `{}` depends on velocity or time", f.name()));
+                }
+            }
         }
     }
-    if !world.control().forces.is_empty() {
+    if !world.forces().control().is_empty() {
         return refuse("a control force depends on time".into());
     }
     Ok(())

@@ -12,30 +12,29 @@
 //! change of dt rebuilds p_old from the whole-step velocity,
 //! p_old' = p_now − v·dt' + a·dt'²/2, so position and velocity are both kept.
 
+use super::kept::Kept;
 use super::{Finite, Integrator, IntegratorKind, System, scratch};
 use crate::error::Result;
 use crate::parallel;
 use crate::real::{Real, Vec3};
+use crate::snapshot::{SnapshotReader, SnapshotWriter};
 use crate::state::{State, VelocityLayout};
 
 /// Position Verlet.
 #[derive(Debug, Default)]
 pub struct Verlet<R: Real> {
-    /// a at the current positions, valid when `fresh`.
-    a: Vec<Vec3<R>>,
-    fresh: bool,
+    /// a at the current positions, valid when fresh.
+    a: Kept<R>,
 }
 
 impl<R: Real> Verlet<R> {
     fn ensure_acceleration(&mut self, sys: &mut System<R>, state: &mut State<R>, dt: R) {
-        if !self.fresh {
+        if !self.a.fresh {
             let inv_dt = R::one() / dt;
             let xp = &state.x_prev;
             let x = &state.x;
             parallel::for_each(&mut state.v, |i, v| *v = (x[i] - xp[i]) * inv_dt);
-            scratch(&mut self.a, state.len());
-            sys.acceleration(state.t, &state.x, &state.v, &mut self.a);
-            self.fresh = true;
+            self.a.compute(sys, state.t, &state.x, &state.v);
         }
     }
 }
@@ -45,40 +44,32 @@ impl<R: Real> Integrator<R> for Verlet<R> {
         IntegratorKind::Verlet
     }
 
-    fn save_state(&self, w: &mut crate::snapshot::SnapshotWriter) {
-        crate::snapshot::save_cached::<R>(w, &self.a, self.fresh);
+    fn save_state(&self, w: &mut SnapshotWriter) {
+        self.a.save(w);
     }
 
-    fn load_state(
-        &mut self,
-        r: &mut crate::snapshot::SnapshotReader,
-        particles: usize,
-    ) -> Result<()> {
-        (self.a, self.fresh) =
-            crate::snapshot::load_cached::<R>(r, "verlet acceleration", particles)?;
-        Ok(())
+    fn load_state(&mut self, r: &mut SnapshotReader, particles: usize) -> Result<()> {
+        self.a.load(r, "verlet acceleration", particles)
     }
 
     fn start(&mut self, sys: &mut System<R>, state: &mut State<R>, dt: R) {
-        scratch(&mut self.a, state.len());
-        sys.acceleration(state.t, &state.x, &state.v, &mut self.a);
+        self.a.compute(sys, state.t, &state.x, &state.v);
         let half_dt2 = dt * dt * R::lit(0.5);
         let inv_dt = R::one() / dt;
         state.x_prev.clear();
         state.x_prev.resize(state.len(), Vec3::<R>::default());
-        let (a, x) = (&self.a, &state.x);
+        let (a, x) = (&self.a.values, &state.x);
         parallel::for_each2(&mut state.x_prev, &mut state.v, |i, xp, v| {
             *xp = x[i] - *v * dt + a[i] * half_dt2;
             *v = (x[i] - *xp) * inv_dt;
         });
-        self.fresh = true;
         state.layout = VelocityLayout::Implicit;
     }
 
     fn step(&mut self, sys: &mut System<R>, state: &mut State<R>, dt: R, damping: R) -> Finite {
         self.ensure_acceleration(sys, state, dt);
         let (dt2, inv_dt, half_dt) = (dt * dt, R::one() / dt, dt * R::lit(0.5));
-        let a = &self.a;
+        let a = &self.a.values;
         let State { x, x_prev, v, .. } = state;
         parallel::for_each3(x, x_prev, v, |i, x, xp, v| {
             let now = *x;
@@ -87,26 +78,28 @@ impl<R: Real> Integrator<R> for Verlet<R> {
             // Predicted whole-step velocity for velocity-dependent forces (O(dt²)).
             *v = (*x - now) * inv_dt + a[i] * half_dt;
         });
-        sys.acceleration(state.t + dt.as_f64(), &state.x, &state.v, &mut self.a);
+        self.a
+            .compute(sys, state.t + dt.as_f64(), &state.x, &state.v);
         Finite::Unchecked
     }
 
     fn velocity(&mut self, sys: &mut System<R>, state: &State<R>, dt: R, out: &mut [Vec3<R>]) {
-        // The cached acceleration is always fresh here except right after an impulse or
+        // The kept acceleration is always fresh here except right after an impulse or
         // teleport; then the scratch velocity is stale too, so rebuild both from x, x_prev.
-        if !self.fresh {
+        if !self.a.fresh {
             let inv_dt = R::one() / dt;
             let (x, xp) = (&state.x, &state.x_prev);
             parallel::for_each(out, |i, o| *o = (x[i] - xp[i]) * inv_dt);
-            scratch(&mut self.a, state.len());
-            sys.acceleration(state.t, &state.x, out, &mut self.a);
-            // `state.v` is left stale; `fresh` stays false so the next step rebuilds it.
-            let (a, h) = (&self.a, dt * R::lit(0.5));
+            scratch(&mut self.a.values, state.len());
+            sys.acceleration(state.t, &state.x, out, &mut self.a.values);
+            // `state.v` is left stale; the acceleration stays not fresh so that the next
+            // step rebuilds both.
+            let (a, h) = (&self.a.values, dt * R::lit(0.5));
             parallel::for_each(out, |i, o| *o += a[i] * h);
             return;
         }
         let (a, x, xp, h, inv_dt) = (
-            &self.a,
+            &self.a.values,
             &state.x,
             &state.x_prev,
             dt * R::lit(0.5),
@@ -127,19 +120,23 @@ impl<R: Real> Integrator<R> for Verlet<R> {
         self.ensure_acceleration(sys, state, dt);
         // The whole-step velocity is (p_now − p_old)/dt + a·dt/2 (see `velocity`).
         state.x[i] = x;
-        state.x_prev[i] = x - v * dt + self.a[i] * (dt * dt * R::lit(0.5));
+        state.x_prev[i] = x - v * dt + self.a.values[i] * (dt * dt * R::lit(0.5));
         state.v[i] = v;
+    }
+
+    fn invalidate(&mut self) {
+        self.a.fresh = false;
     }
 
     fn add_velocity(&mut self, state: &mut State<R>, i: usize, dv: Vec3<R>, dt: R) {
         state.x_prev[i] -= dv * dt;
-        self.fresh = false;
+        self.invalidate();
     }
 
     fn teleport(&mut self, state: &mut State<R>, i: usize, d: Vec3<R>) {
         state.x[i] += d;
         state.x_prev[i] += d;
-        self.fresh = false;
+        self.invalidate();
     }
 
     fn change_dt(
@@ -152,12 +149,12 @@ impl<R: Real> Integrator<R> for Verlet<R> {
         self.ensure_acceleration(sys, state, old);
         let (inv_old, half_old, half_new2) =
             (R::one() / old, old * R::lit(0.5), new * new * R::lit(0.5));
-        let (a, x) = (&self.a, &state.x);
+        let (a, x) = (&self.a.values, &state.x);
         parallel::for_each(&mut state.x_prev, |i, xp| {
             let v = (x[i] - *xp) * inv_old + a[i] * half_old;
             *xp = x[i] - v * new + a[i] * half_new2;
         });
-        self.fresh = false;
+        self.a.fresh = false;
         Ok(())
     }
 }

@@ -4,7 +4,7 @@
 use super::World;
 use crate::control::Control;
 use crate::damping::VelocityDamping;
-use crate::forces::Force;
+use crate::forces::ForceSet;
 use crate::integrators::IntegratorKind;
 use crate::integrators::System;
 use crate::model::Model;
@@ -68,14 +68,15 @@ impl<R: Real> World<R> {
     pub fn damping(&self) -> VelocityDamping {
         self.damping
     }
-    /// The forces, springs first.
+    /// The forces by kind (`ForceSet::iter`: in the order added, springs first; the
+    /// control forces apart, `ForceSet::control`).
     #[must_use]
-    pub fn forces(&self) -> &[Box<dyn Force<R>>] {
+    pub fn forces(&self) -> &ForceSet<R> {
         &self.forces
     }
-    /// The control (queued and scheduled discontinuities, control forces).
+    /// The control (queued and scheduled discontinuities, explosions).
     #[must_use]
-    pub fn control(&self) -> &Control<R> {
+    pub fn control(&self) -> &Control {
         &self.control
     }
 }

@@ -3,7 +3,7 @@
 
 use super::World;
 use crate::energy::EnergyReport;
-use crate::forces::{Force, ForceContext, SpringEnergy, SpringForces};
+use crate::forces::{Force, ForceContext, ForceGroup, SpringEnergy};
 use crate::integrators::IntegratorKind;
 use crate::parallel;
 use crate::real::{Real, Vec3, Vector3};
@@ -64,11 +64,11 @@ impl<R: Real> World<R> {
     /// Whether anything adds energy: control forces, external forces or discontinuities.
     #[must_use]
     pub fn adds_energy(&self) -> bool {
-        !self.control.forces.is_empty()
+        !self.forces.control().is_empty()
             || !self.control.schedule.is_empty()
             || !self.control.queued.is_empty()
             || !self.control.explosions.is_empty()
-            || self.forces.iter().any(|f| f.is_external())
+            || self.forces.any_external()
             || self.post.adds_energy()
             || self.energy.injected != 0.0
     }
@@ -86,11 +86,11 @@ impl<R: Real> World<R> {
         };
         let constrained = self.integrator.constraints();
         let mut potential: Vec<(String, f64)> = Vec::new();
-        for f in &self.forces {
-            let u = match (is_springs(&**f), constrained) {
-                (true, Some(c)) => Some(c.potential(ctx.x)),
-                (true, None) => Some(springs.potential),
-                (false, _) => f.potential_energy(&ctx),
+        for (group, f) in self.forces.kinds() {
+            let u = match (group, constrained) {
+                (ForceGroup::Springs, Some(c)) => Some(c.potential(ctx.x)),
+                (ForceGroup::Springs, None) => Some(springs.potential),
+                _ => f.potential_energy(&ctx),
             };
             if let Some(u) = u {
                 match potential.iter_mut().find(|(n, _)| n == f.name()) {
@@ -174,16 +174,21 @@ impl<R: Real> World<R> {
             v,
         };
         self.forces
-            .iter()
-            .filter_map(|f| self.potential_of(&**f, &ctx))
+            .kinds()
+            .filter_map(|(group, f)| self.potential_of(group, f, &ctx))
             .sum()
     }
 
     /// The potential of force `f`: that of the constraints the integrator made of the
     /// springs when it solves them as constraints (XPBD), else the force's own.
-    fn potential_of(&self, f: &dyn Force<R>, ctx: &ForceContext<R>) -> Option<f64> {
+    fn potential_of(
+        &self,
+        group: ForceGroup,
+        f: &dyn Force<R>,
+        ctx: &ForceContext<R>,
+    ) -> Option<f64> {
         match self.integrator.constraints() {
-            Some(c) if is_springs(f) => Some(c.potential(ctx.x)),
+            Some(c) if group == ForceGroup::Springs => Some(c.potential(ctx.x)),
             _ => f.potential_energy(ctx),
         }
     }
@@ -216,11 +221,15 @@ impl<R: Real> World<R> {
             v,
         };
         let (mut d, mut p) = (0.0, 0.0);
-        for f in self.forces.iter().filter(|f| !is_springs(&***f)) {
+        for (_, f) in self
+            .forces
+            .kinds()
+            .filter(|(group, _)| *group != ForceGroup::Springs)
+        {
             d += f.dissipation(&ctx);
             p += f.input_power(&ctx);
         }
-        for f in &self.control.forces {
+        for f in self.forces.control() {
             p += f.input_power(&ctx);
         }
         (d, p)
@@ -243,10 +252,8 @@ impl<R: Real> World<R> {
         }
         let (model, x, v) = (&self.model, &self.state.x, &self.v_whole);
         let mut e = SpringEnergy::default();
-        for f in self.forces.iter_mut() {
-            if let Some(s) = f.spring_forces() {
-                e = e.plus(s.energy(model, x, v));
-            }
+        for s in self.forces.springs_mut() {
+            e = e.plus(s.energy(model, x, v));
         }
         self.energy.springs = Some(e);
         e
@@ -261,7 +268,7 @@ impl<R: Real> World<R> {
             && self.integrator.kind().is_fused()
             && self.state.layout == VelocityLayout::WholeStep
             && self.integrator.constraints().is_none()
-            && self.forces.iter().filter(|f| is_springs(&***f)).count() == 1
+            && self.forces.springs().len() == 1
     }
 
     /// Before a step: books the pending half of the last step where the powers now are
@@ -269,10 +276,8 @@ impl<R: Real> World<R> {
     pub(super) fn books_begin(&mut self) -> BooksBefore {
         let in_pass = self.books_in_pass();
         let book = in_pass && self.energy.rates.is_none();
-        for f in self.forces.iter_mut() {
-            if let Some(s) = f.spring_forces() {
-                s.set_books(book);
-            }
+        for s in self.forces.springs_mut() {
+            s.set_books(book);
         }
         if !self.track_energy {
             return BooksBefore::Off;
@@ -296,10 +301,8 @@ impl<R: Real> World<R> {
     /// them).
     pub(super) fn books_after_integrate(&mut self, before: BooksBefore) -> Option<(f64, f64)> {
         let mut booked = None;
-        for f in self.forces.iter_mut() {
-            if let Some(s) = f.spring_forces() {
-                booked = s.take_booked();
-            }
+        for s in self.forces.springs_mut() {
+            booked = s.take_booked();
         }
         match before {
             BooksBefore::Off => None,
@@ -322,9 +325,4 @@ impl<R: Real> World<R> {
             self.energy.settle_with(r);
         }
     }
-}
-
-/// Whether a force is the model's springs.
-fn is_springs<R: Real>(f: &dyn Force<R>) -> bool {
-    f.as_any().is::<SpringForces<R>>()
 }

@@ -143,11 +143,11 @@ impl<R: Real> World<R> {
         }
         // The forces (names only: they are the world's setup) and the control.
         w.len(self.forces.len());
-        for f in &self.forces {
+        for f in self.forces.iter() {
             w.str(f.name());
         }
         let c = &self.control;
-        w.len(c.forces.len());
+        w.len(self.forces.control().len());
         w.len(c.queued.len());
         for (p, d) in &c.queued {
             w.u32(*p);
@@ -353,7 +353,7 @@ impl<R: Real> World<R> {
             ));
         }
         let k = r.u64("control forces")? as usize;
-        r.expect_len("control forces", k, self.control.forces.len())?;
+        r.expect_len("control forces", k, self.forces.control().len())?;
         let k = r.len("queued impulses and teleports", 29)?;
         let queued = (0..k)
             .map(|_| {

@@ -101,7 +101,7 @@ fn a_closure_force_can_be_a_spring_and_gives_harmonic_motion() {
         w.positions()[0].x
     );
     assert!(matches!(
-        w.control().forces[0].profile,
+        w.forces().control()[0].profile,
         ControlProfile::Closure(_)
     ));
 }
