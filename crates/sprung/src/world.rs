@@ -477,43 +477,6 @@ impl<R: Real> World<R> {
             },
         }
     }
-
-    fn check_index(&self, i: usize) -> Result<()> {
-        let n = self.model.particle_count();
-        if i < n {
-            Ok(())
-        } else {
-            Err(Error::OutOfRange {
-                what: "particle".into(),
-                index: i,
-                count: n,
-            })
-        }
-    }
-
-    fn check_particles(&self, what: &str, list: &[u32]) -> Result<()> {
-        let n = self.model.particle_count();
-        match list.iter().find(|&&p| p as usize >= n) {
-            Some(&p) => Err(Error::OutOfRange {
-                what: format!("{what} particle"),
-                index: p as usize,
-                count: n,
-            }),
-            None => Ok(()),
-        }
-    }
-
-    fn check_len(&self, what: &str, len: usize) -> Result<()> {
-        let n = self.model.particle_count();
-        if len == n {
-            Ok(())
-        } else {
-            Err(Error::invalid(
-                what,
-                format!("expected {n} vectors (one per particle), got {len}"),
-            ))
-        }
-    }
 }
 
 /// Whole-step velocities as `f64` arrays (for outputs).

@@ -1,5 +1,7 @@
 //! Discontinuities (physics.md §5): impulses and teleports applied at once, queued for the
-//! next step or scheduled in time, and explosions; and how the step applies those due.
+//! next step or scheduled in time, and explosions; and how the step applies those due. Also
+//! the checks of particle indices and per-particle array lengths that these and the other
+//! entry points share.
 
 use super::World;
 use crate::control::{Discontinuity, ScheduledEvent};
@@ -150,6 +152,48 @@ impl<R: Real> World<R> {
         if let Some(e0) = before {
             let e1 = self.energy().total;
             self.energy.injected += e1 - e0;
+        }
+    }
+}
+
+impl<R: Real> World<R> {
+    /// Errors unless `i` is a particle of this world.
+    pub(super) fn check_index(&self, i: usize) -> Result<()> {
+        let n = self.model.particle_count();
+        if i < n {
+            Ok(())
+        } else {
+            Err(Error::OutOfRange {
+                what: "particle".into(),
+                index: i,
+                count: n,
+            })
+        }
+    }
+
+    /// Errors unless every particle of `list` (what `what` names) is in this world.
+    pub(super) fn check_particles(&self, what: &str, list: &[u32]) -> Result<()> {
+        let n = self.model.particle_count();
+        match list.iter().find(|&&p| p as usize >= n) {
+            Some(&p) => Err(Error::OutOfRange {
+                what: format!("{what} particle"),
+                index: p as usize,
+                count: n,
+            }),
+            None => Ok(()),
+        }
+    }
+
+    /// Errors unless `len` (of what `what` names) is the particle count.
+    pub(super) fn check_len(&self, what: &str, len: usize) -> Result<()> {
+        let n = self.model.particle_count();
+        if len == n {
+            Ok(())
+        } else {
+            Err(Error::invalid(
+                what,
+                format!("expected {n} vectors (one per particle), got {len}"),
+            ))
         }
     }
 }
