@@ -45,6 +45,7 @@ pub mod snapshot;
 pub mod spring_plan;
 pub mod stability;
 pub mod state;
+pub mod statics;
 pub mod world;
 pub mod xpbd;
 
@@ -69,5 +70,6 @@ pub use simd::simd_level_name;
 pub use snapshot::Snapshot;
 pub use stability::{StabilityReport, StabilityVerdict, stiffest_spring};
 pub use state::{State, VelocityLayout};
+pub use statics::{StaticMethod, StaticResult, StaticSettings};
 pub use world::{DEFAULT_DT, StepSettings, World};
 pub use xpbd::{Xpbd, XpbdSettings};

@@ -72,6 +72,7 @@ mod post;
 mod runaway;
 mod settings;
 mod snapshot;
+mod statics;
 
 use energy::EnergyAccount;
 pub use settings::{DEFAULT_DT, StepSettings};

@@ -106,21 +106,26 @@ pub struct ImplicitEuler<R: Real> {
     work: Work,
 }
 
-/// Scratch arrays of the solve, reused every step.
+/// Scratch arrays of the solve, reused every step; also the Newton solve of the static
+/// problem (statics/newton.rs, physics.md §8.3), which fills `s` with the stiffness blocks K
+/// and sets `mass_scale` to its shift μ.
 #[derive(Debug, Default)]
-struct Work {
+pub(crate) struct Work {
     /// Per spring: S = dt²·K + dt·D, the block the system adds for it.
-    s: Vec<DMat3>,
+    pub(crate) s: Vec<DMat3>,
     /// Per spring: a spring's term of a product, or of the right-hand side.
-    t: Vec<DVec3>,
+    pub(crate) t: Vec<DVec3>,
     /// Per particle: the inverse of its diagonal block (zero for filtered particles).
-    pinv: Vec<DMat3>,
-    b: Vec<DVec3>,
-    dv: Vec<DVec3>,
-    r: Vec<DVec3>,
+    pub(crate) pinv: Vec<DMat3>,
+    pub(crate) b: Vec<DVec3>,
+    /// The solution (Δv here, Δx for Newton).
+    pub(crate) dv: Vec<DVec3>,
+    pub(crate) r: Vec<DVec3>,
     z: Vec<DVec3>,
     p: Vec<DVec3>,
     q: Vec<DVec3>,
+    /// The matrix is `mass_scale`·M + Σ S (implicit Euler sets 1 each step).
+    pub(crate) mass_scale: f64,
 }
 
 impl<R: Real> ImplicitEuler<R> {
@@ -135,7 +140,7 @@ impl<R: Real> ImplicitEuler<R> {
 }
 
 /// The blocks K (stiffness) and S = dt²·K + dt·D of spring `s` at `x`.
-fn spring_blocks<R: Real>(model: &Model<R>, x: &[Vec3<R>], s: usize, dt: f64) -> (DMat3, DMat3) {
+pub(crate) fn spring_blocks<R: Real>(model: &Model<R>, x: &[Vec3<R>], s: usize, dt: f64) -> (DMat3, DMat3) {
     let sp = &model.springs;
     let (a, b) = (sp.a[s] as usize, sp.b[s] as usize);
     let d = DVec3::from(to_f64::<R>(x[b])) - DVec3::from(to_f64::<R>(x[a]));
@@ -159,7 +164,7 @@ fn spring_blocks<R: Real>(model: &Model<R>, x: &[Vec3<R>], s: usize, dt: f64) ->
 }
 
 /// `out[i] = Σ_{springs s of i} ± t[s]`: + where i is the spring's `a` end, − where it is `b`.
-fn gather<R: Real>(model: &Model<R>, t: &[DVec3], out: &mut [DVec3]) {
+pub(crate) fn gather<R: Real>(model: &Model<R>, t: &[DVec3], out: &mut [DVec3]) {
     let inc = model.incidence();
     parallel::for_each(out, |i, o| {
         let mut sum = DVec3::ZERO;
@@ -175,12 +180,29 @@ fn gather<R: Real>(model: &Model<R>, t: &[DVec3], out: &mut [DVec3]) {
     });
 }
 
-fn dot(a: &[DVec3], b: &[DVec3]) -> f64 {
+pub(crate) fn dot(a: &[DVec3], b: &[DVec3]) -> f64 {
     parallel::sum(a.len(), |i| a[i].dot(b[i]))
 }
 
 impl Work {
-    /// `q = A·p` with A = M + Σ_s S_s ⊗ [[1, −1], [−1, 1]], rows and columns of the
+    /// Sizes every per-particle array to `n` and every per-spring one to `ns`.
+    pub(crate) fn resize(&mut self, n: usize, ns: usize) {
+        for buf in [
+            &mut self.b,
+            &mut self.dv,
+            &mut self.r,
+            &mut self.z,
+            &mut self.p,
+            &mut self.q,
+        ] {
+            scratch(buf, n);
+        }
+        scratch(&mut self.pinv, n);
+        scratch(&mut self.s, ns);
+        scratch(&mut self.t, ns);
+    }
+
+    /// `q = A·p` with A = μ·M + Σ_s S_s ⊗ [[1, −1], [−1, 1]], rows and columns of the
     /// filtered particles dropped (their `p` is zero, their `q` set to zero).
     fn product<R: Real>(&mut self, model: &Model<R>) {
         let sp = &model.springs;
@@ -193,11 +215,12 @@ impl Work {
         gather(model, &self.t, &mut self.q);
         let w = &model.inv_mass;
         let m = &model.mass;
+        let mass_scale = self.mass_scale;
         parallel::for_each(&mut self.q, |i, qi| {
             *qi = if w[i] == R::zero() {
                 DVec3::ZERO
             } else {
-                *qi + p[i] * m[i].as_f64()
+                *qi + p[i] * (m[i].as_f64() * mass_scale)
             };
         });
     }
@@ -237,12 +260,8 @@ impl<R: Real> Integrator<R> for ImplicitEuler<R> {
         let model = sys.model;
         let ns = model.springs.len();
         let w = &mut self.work;
-        for buf in [&mut w.b, &mut w.dv, &mut w.r, &mut w.z, &mut w.p, &mut w.q] {
-            scratch(buf, n);
-        }
-        scratch(&mut w.pinv, n);
-        scratch(&mut w.s, ns);
-        scratch(&mut w.t, ns);
+        w.resize(n, ns);
+        w.mass_scale = 1.0;
 
         // The blocks of every spring, and its term dt²·K·(v_b − v_a) of the right-hand side.
         let (x, v) = (&state.x, &state.v);
@@ -273,7 +292,7 @@ impl<R: Real> Integrator<R> for ImplicitEuler<R> {
             *pi = diag.inverse();
         });
 
-        self.report = self.solve(model);
+        self.report = self.work.solve(model, self.settings);
         // Without a spring to a pinned particle, A·c = M·c for a uniform c: the exact Δv
         // changes the momentum by exactly Σ b, and the residual's sum is what the
         // iterations left of that. Taking it out (a uniform correction) makes the momentum
@@ -342,15 +361,21 @@ impl<R: Real> ImplicitEuler<R> {
         self.report.residual = residual;
         self.report.converged = residual <= self.settings.tolerance;
     }
+}
 
+impl Work {
     /// Preconditioned conjugate gradients on A·Δv = b from Δv = 0 (`work.b` and `work.pinv`
     /// filled); leaves Δv in `work.dv`.
-    fn solve(&mut self, model: &Model<R>) -> SolverReport {
-        let w = &mut self.work;
+    pub(crate) fn solve<R: Real>(
+        &mut self,
+        model: &Model<R>,
+        settings: SolverSettings,
+    ) -> SolverReport {
+        let w = self;
         let SolverSettings {
             tolerance,
             max_iterations,
-        } = self.settings;
+        } = settings;
         w.dv.fill(DVec3::ZERO);
         w.r.copy_from_slice(&w.b);
         let b_norm = dot(&w.b, &w.b).sqrt();
