@@ -92,6 +92,9 @@ enum Command {
     /// The integrator lab: observed order, energy drift, reversibility and largest stable dt
     /// of every integrator on a scene; a table, lab.json and lab.png.
     Lab(commands::lab::LabArgs),
+    /// The rest state of a pinned structure by critical damping and by Newton's method on
+    /// the potential energy; a table, summary.json, rest_positions.npz and rest.png.
+    Solve(commands::solve::SolveArgs),
     /// Validate a scene and print what it contains.
     Check {
         /// The scene file (TOML).
@@ -165,6 +168,7 @@ fn main() -> ExitCode {
         Command::Check { scene } => commands::check::run(&scene),
         Command::Bench(args) => commands::bench::run(&args, quiet),
         Command::Lab(args) => commands::lab::run(&args, quiet),
+        Command::Solve(args) => commands::solve::run(&args, quiet),
         Command::Compare {
             scene,
             integrators,

@@ -255,6 +255,7 @@ mod xpbd;
 use std::path::Path;
 
 pub mod lab;
+pub mod solve;
 
 pub use analytic::Analytic;
 pub use bodies::PIN_SETS;

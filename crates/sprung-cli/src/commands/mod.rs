@@ -9,6 +9,7 @@ pub mod lab;
 pub mod render;
 pub mod run;
 pub mod serve;
+pub mod solve;
 
 use crate::Overrides;
 use crate::output::{self, csv, npz, set::OutputSet, summary::Summary};
