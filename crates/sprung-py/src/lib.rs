@@ -31,6 +31,7 @@ pub mod world_control;
 pub mod world_info;
 pub mod world_model;
 pub mod world_save;
+pub mod world_solve;
 pub mod world_state;
 pub mod world_xpbd;
 

@@ -2,7 +2,7 @@
 //! prints and Python's `sprung.solve` returns. The scene is built in f64 whatever its
 //! precision, once per method.
 
-use sprung::Error;
+use sprung::{Error, Real, World};
 use sprung::statics::{StaticMethod, StaticResult, StaticSettings, solve};
 
 use crate::Scene;
@@ -95,19 +95,34 @@ impl SolveReport {
     }
 }
 
-/// Solves `scene` by each of `methods`. Errors (a message) for a scene with no rest state
-/// or one that cannot be built, and for a method that refuses it when it is the only one
-/// asked for; with several, a refusal of one method is reported and the others run.
+/// Solves `scene` (built in f64) by each of `methods` ([`solve_world`]).
 pub fn solve_scene(
     scene: &Scene,
     methods: &[StaticMethod],
     settings: &StaticSettings,
 ) -> Result<SolveReport, String> {
+    let mut world = scene.build::<f64>().map_err(|e| e.to_string())?;
+    solve_world(&mut world, &scene.name, methods, settings)
+}
+
+/// Solves `world` by each of `methods`, each from the world's present state; the world is
+/// left at the rest state of the last method run. Errors (a message) for a world with no
+/// rest state, and for a method that refuses it when it is the only one asked for; with
+/// several, a refusal of one method is reported and the others run.
+pub fn solve_world<R: Real>(
+    world: &mut World<R>,
+    name: &str,
+    methods: &[StaticMethod],
+    settings: &StaticSettings,
+) -> Result<SolveReport, String> {
+    let start = world.snapshot();
     let mut rows = Vec::new();
     let mut refused = Vec::new();
-    for &method in methods {
-        let mut world = scene.build::<f64>().map_err(|e| e.to_string())?;
-        match solve(&mut world, method, settings) {
+    for (i, &method) in methods.iter().enumerate() {
+        if i > 0 {
+            world.restore(&start).map_err(|e| e.to_string())?;
+        }
+        match solve(world, method, settings) {
             Ok(r) => rows.push(r),
             // A method's own refusal (Newton and colliders, a force without a potential).
             Err(Error::Unsupported {
@@ -117,6 +132,12 @@ pub fn solve_scene(
                 refused.push((method, format!("{integrator}: {message}")));
             }
             Err(e) => return Err(e.to_string()),
+        }
+    }
+    if rows.is_empty() {
+        // Every method refused: the last one's reason is the error.
+        if let Some((_, why)) = refused.pop() {
+            return Err(why);
         }
     }
     let converged: Vec<&StaticResult> = rows.iter().filter(|r| r.converged).collect();
@@ -131,7 +152,7 @@ pub fn solve_scene(
             .fold(0.0, f64::max)
     });
     Ok(SolveReport {
-        scene: scene.name.clone(),
+        scene: name.to_string(),
         tolerance: settings.tolerance,
         rows,
         refused,

@@ -9,7 +9,14 @@
     w.x                         # (N, 3) read-only view of the engine's positions
     traj = w.run(duration=2.0, record_every=10)
 
-See ``help(sprung.World)``, ``sprung.load_scene``, ``sprung.Batch`` and ``sprung.sweep``.
+The rest state of a pinned structure, and the integrator lab, as the command prints them:
+
+    rows = sprung.solve("scenes/hanging_rope.toml", method="both", tol=1e-6)
+    rows[0]["positions"], rows[0]["residual"], print(rows.table)   # a list of dicts
+    sprung.lab("scenes/oscillator.toml", integrators=["leapfrog", "rk4"])
+
+See ``help(sprung.World)``, ``sprung.load_scene``, ``sprung.Batch``, ``sprung.sweep``,
+``sprung.solve`` and ``sprung.lab``.
 """
 
 from . import _sprung
@@ -48,6 +55,7 @@ from ._sprung import (
     StopToken,
     integrator_info,
 )
+from ._statics import SOLVE_METHODS, LabRows, SolveRows, lab, solve
 from ._sweep import METRICS, SweepRows, sweep
 from ._trajectory import Trajectory
 from ._body import Body
@@ -58,11 +66,11 @@ __version__ = _sprung.__version__
 __all__ = [
     "ATTACHMENT_TYPES", "COLLIDER_TYPES", "DAMPING_MODELS", "DEFAULT_RADIUS", "DTYPES", "EVENT_TYPES",
     "FORCE_TYPES", "INTEGRATORS", "LATTICE_FACES", "METRICS", "NBODY_METHODS", "PIN_SETS",
-    "SCENE_FORCE_TYPES", "SOFT_BODY_TYPES",
+    "SCENE_FORCE_TYPES", "SOFT_BODY_TYPES", "SOLVE_METHODS",
     "AirDrag", "Batch", "Body", "Buoyancy", "Callback", "Control", "Drag", "Electric", "Force", "Gravity",
-    "InstabilityError", "Magnetic", "ModelFrozenError", "NBody", "Scene", "StopToken", "SweepRows",
+    "InstabilityError", "LabRows", "Magnetic", "ModelFrozenError", "NBody", "Scene", "SolveRows", "StopToken", "SweepRows",
     "Trajectory", "Wind", "World",
-    "force_class", "integrator_info", "load_scene", "sweep",
+    "force_class", "integrator_info", "lab", "load_scene", "solve", "sweep",
 ]
 
 

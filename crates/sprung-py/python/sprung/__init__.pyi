@@ -296,3 +296,23 @@ def sweep(scene: Union[Scene, PathLike], grid: Mapping[str, Sequence[Any]],
           *, backend: str = "local", steps: Optional[int] = None, duration: Optional[float] = None,
           record_every: Optional[int] = None, dtype: Optional[str] = None, workers: Optional[int] = None,
           as_frame: Optional[bool] = None) -> Any: ...
+
+SOLVE_METHODS: Tuple[str, ...]
+
+class SolveRows(List[Dict[str, Any]]):
+    """The rows of ``solve``, one dict per method run, with the printed table."""
+
+    table: str
+    refused: List[Tuple[str, str]]
+    max_difference: Optional[float]
+    world: World
+
+class LabRows(List[Dict[str, Any]]):
+    """The rows of ``lab``, one dict per integrator, with the printed table."""
+
+    table: str
+
+def solve(world_or_scene: Union[World, Scene, PathLike], method: str = "both", tol: float = 1e-6,
+          max_iterations: Optional[int] = None, check: bool = True) -> SolveRows: ...
+def lab(world_or_scene: Union[World, Scene, PathLike], integrators: Optional[Sequence[str]] = None,
+        duration: Optional[float] = None) -> LabRows: ...
