@@ -140,27 +140,47 @@ impl<R: Real> ImplicitEuler<R> {
 }
 
 /// The blocks K (stiffness) and S = dt²·K + dt·D of spring `s` at `x`.
-pub(crate) fn spring_blocks<R: Real>(model: &Model<R>, x: &[Vec3<R>], s: usize, dt: f64) -> (DMat3, DMat3) {
+fn spring_blocks<R: Real>(
+    model: &Model<R>,
+    x: &[Vec3<R>],
+    s: usize,
+    dt: f64,
+) -> (DMat3, DMat3) {
+    let Some((kk, nn)) = spring_stiffness(model, x, s, true) else {
+        return (DMat3::ZERO, DMat3::ZERO);
+    };
+    let kd = model.springs.damping[s].as_f64();
+    let ss = kk * (dt * dt) + nn * (kd * dt);
+    (kk, ss)
+}
+
+/// The stiffness block K = ∂f_a/∂x_b of spring `s` at `x` and d̂d̂ᵀ; with `clamp`, the
+/// transverse term (1 − ℓ/L) clamped at 0 (see below). `None` for a spring of zero or
+/// non-finite length.
+pub(crate) fn spring_stiffness<R: Real>(
+    model: &Model<R>,
+    x: &[Vec3<R>],
+    s: usize,
+    clamp: bool,
+) -> Option<(DMat3, DMat3)> {
     let sp = &model.springs;
     let (a, b) = (sp.a[s] as usize, sp.b[s] as usize);
     let d = DVec3::from(to_f64::<R>(x[b])) - DVec3::from(to_f64::<R>(x[a]));
     let len = d.length();
     if len == 0.0 || !len.is_finite() {
-        return (DMat3::ZERO, DMat3::ZERO);
+        return None;
     }
     let n = d / len;
     let nn = DMat3::from_cols(n * n.x, n * n.y, n * n.z);
-    let (k, kd, rest) = (
-        sp.stiffness[s].as_f64(),
-        sp.damping[s].as_f64(),
-        sp.rest_length[s].as_f64(),
-    );
+    let (k, rest) = (sp.stiffness[s].as_f64(), sp.rest_length[s].as_f64());
     // The standard definiteness fix: under compression (L < ℓ) the transverse term would be
     // negative; it is clamped at 0 so that K stays positive semi-definite.
-    let transverse = (1.0 - rest / len).max(0.0);
-    let kk = (DMat3::IDENTITY - nn) * (k * transverse) + nn * k;
-    let ss = kk * (dt * dt) + nn * (kd * dt);
-    (kk, ss)
+    let transverse = if clamp {
+        (1.0 - rest / len).max(0.0)
+    } else {
+        1.0 - rest / len
+    };
+    Some(((DMat3::IDENTITY - nn) * (k * transverse) + nn * k, nn))
 }
 
 /// `out[i] = Σ_{springs s of i} ± t[s]`: + where i is the spring's `a` end, − where it is `b`.

@@ -1,9 +1,12 @@
 //! Newton's method on the total potential energy U (physics.md §8.3).
 //!
 //! Each iteration solves (K + μ·M)·Δx = f for the free particles, f the net force at rest
-//! (−∇U) and K the springs' stiffness blocks of implicit Euler (compressed springs'
-//! transverse term clamped at 0, so K is positive semi-definite), by the same
-//! preconditioned conjugate gradients. The shift μ·M (Levenberg–Marquardt in the mass
+//! (−∇U) and K the springs' stiffness blocks of implicit Euler, by the same preconditioned
+//! conjugate gradients. After a full step (near the rest state) K is the true Hessian, with
+//! the negative transverse terms of compressed springs; if the conjugate gradients meet
+//! negative curvature there (or do not converge), the iteration is solved again with those
+//! terms clamped at 0 (K positive semi-definite), as after a shortened step always. The
+//! preconditioner is the clamped diagonal. The shift μ·M (Levenberg–Marquardt in the mass
 //! metric) makes the matrix definite where K is only semi-definite (a flat cloth has no
 //! stiffness across its plane) and keeps the first steps short when the start is far from
 //! rest; it is divided by 8 after a full step and multiplied by 4 after a shortened one, so
@@ -17,7 +20,7 @@ use glam::{DMat3, DVec3};
 
 use super::{Outcome, residual};
 use crate::error::Result;
-use crate::integrators::{PcgWork, SolverSettings, spring_blocks};
+use crate::integrators::{PcgWork, SolverSettings, spring_stiffness};
 use crate::real::{Real, Vec3, Vector3, to_f64, vec3_from};
 use crate::world::World;
 
@@ -42,7 +45,7 @@ pub(super) fn minimise<R: Real>(world: &mut World<R>, tol: f64, cap: u64) -> Res
     work.resize(n, ns);
 
     // The shift starts at a thousandth of the stiffest particle's K/m.
-    fill_blocks(world, &x, &mut work);
+    fill_blocks(world, &x, &mut work, true);
     // (1/s² when no spring holds a free particle.)
     let stiff = stiffest(world, &work);
     let mut mu = if stiff > 0.0 { 1e-3 * stiff } else { 1.0 };
@@ -50,18 +53,33 @@ pub(super) fn minimise<R: Real>(world: &mut World<R>, tol: f64, cap: u64) -> Res
     let (mut iterations, mut linear) = (0, 0);
     let mut trial = x.clone();
     let mut f_trial = vec![DVec3::ZERO; n];
+    // Whether the last step was a full one: near the rest state the true Hessian is tried.
+    let mut full = false;
     while res.0 > tol && iterations < cap {
         iterations += 1;
         if iterations > 1 {
-            fill_blocks(world, &x, &mut work);
+            fill_blocks(world, &x, &mut work, true);
         }
         work.mass_scale = mu;
+        // The preconditioner is always the clamped (definite) diagonal.
         precondition(world, &mut work, mu);
         for (bi, fi) in work.b.iter_mut().zip(&f) {
             *bi = *fi;
         }
-        let report = work.solve(world.model(), INNER);
-        linear += u64::from(report.iterations);
+        let mut solved = false;
+        if full {
+            fill_blocks(world, &x, &mut work, false);
+            let r = work.solve(world.model(), INNER);
+            linear += u64::from(r.iterations);
+            solved = r.converged;
+            if !solved {
+                // Negative curvature met (or the cap): the clamped Hessian instead.
+                fill_blocks(world, &x, &mut work, true);
+            }
+        }
+        if !solved {
+            linear += u64::from(work.solve(world.model(), INNER).iterations);
+        }
         let mut d = work.dv.clone();
         let mut slope: f64 = d.iter().zip(&f).map(|(a, b)| a.dot(*b)).sum();
         if !(slope.is_finite() && slope > 0.0) {
@@ -91,6 +109,7 @@ pub(super) fn minimise<R: Real>(world: &mut World<R>, tol: f64, cap: u64) -> Res
             }
             alpha *= 0.5;
         }
+        full = accepted && alpha == 1.0;
         if !accepted {
             mu *= 16.0;
             continue;
@@ -114,11 +133,12 @@ pub(super) fn minimise<R: Real>(world: &mut World<R>, tol: f64, cap: u64) -> Res
     })
 }
 
-/// Each spring's stiffness block K at `x` into `work.s`.
-fn fill_blocks<R: Real>(world: &World<R>, x: &[Vec3<R>], work: &mut PcgWork) {
+/// Each spring's stiffness block K at `x` into `work.s`, clamped (positive semi-definite)
+/// or not (the true Hessian's).
+fn fill_blocks<R: Real>(world: &World<R>, x: &[Vec3<R>], work: &mut PcgWork, clamp: bool) {
     let model = world.model();
     for (s, ks) in work.s.iter_mut().enumerate() {
-        *ks = spring_blocks(model, x, s, 0.0).0;
+        *ks = spring_stiffness(model, x, s, clamp).map_or(DMat3::ZERO, |(k, _)| k);
     }
 }
 
