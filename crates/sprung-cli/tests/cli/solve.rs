@@ -26,9 +26,9 @@ fn summary(dir: &Path) -> serde_json::Value {
 /// A 0.3 kg mass on a spring of 40 N/m (rest 1 m) from a pin, starting sideways; `pinned`
 /// false leaves nothing holding it.
 fn hanging_scene(dir: &Path, pinned: bool) -> String {
-    let pin = if pinned { ", pinned = true" } else { "" };
+    let pin = if pinned { "\npinned = true" } else { "" };
     let text = format!(
-        "name = \"hanging\"\n\
+        "name = \"hanging\"\n[simulation]\nintegrator = \"leapfrog\"\ndt = 0.001\nsteps = 10\nrecord_every = 1\n\
          [[particles]]\nx = [0, 0, 0]\nmass = 0.3{pin}\n\
          [[particles]]\nx = [0.7, 0.1, 0]\nmass = 0.3\n\
          [[springs]]\na = 0\nb = 1\nstiffness = 40.0\nrest_length = 1.0\n\
