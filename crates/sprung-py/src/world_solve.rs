@@ -45,8 +45,11 @@ fn lab_rows<'py>(py: Python<'py>, r: &LabReport) -> PyResult<Bound<'py, PyList>>
         d.set_item("integrator", row.integrator.name())?;
         d.set_item("expected_order", row.expected_order)?;
         d.set_item("observed_order", nan_to_none(row.observed_order))?;
-        let errors: Vec<(f64, Option<f64>)> =
-            row.errors.iter().map(|&(dt, e)| (dt, nan_to_none(e))).collect();
+        let errors: Vec<(f64, Option<f64>)> = row
+            .errors
+            .iter()
+            .map(|&(dt, e)| (dt, nan_to_none(e)))
+            .collect();
         d.set_item("errors", errors)?;
         d.set_item(
             "energy_drift_per_second",
@@ -84,7 +87,8 @@ impl PyWorld {
         String,
         Option<String>,
     )> {
-        let methods = parse_methods(method).map_err(|e| PyValueError::new_err(format!("method: {e}")))?;
+        let methods =
+            parse_methods(method).map_err(|e| PyValueError::new_err(format!("method: {e}")))?;
         let settings = StaticSettings {
             tolerance: tol,
             max_iterations,
@@ -137,7 +141,8 @@ impl PyWorld {
                  World from sprung.load_scene",
             ));
         };
-        let scene = Scene::from_str(&text, &origin).map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let scene =
+            Scene::from_str(&text, &origin).map_err(|e| PyValueError::new_err(e.to_string()))?;
         let integrators = match integrators {
             Some(names) => parse_integrators(&names.join(","))
                 .map_err(|e| PyValueError::new_err(format!("integrators: {e}")))?,
@@ -148,7 +153,8 @@ impl PyWorld {
             duration,
             ..LabSettings::default()
         };
-        let report = run_lab(&scene, &settings, &mut |_, _, _| {}).map_err(PyValueError::new_err)?;
+        let report =
+            run_lab(&scene, &settings, &mut |_, _, _| {}).map_err(PyValueError::new_err)?;
         Ok((lab_rows(py, &report)?, report.table()))
     }
 }

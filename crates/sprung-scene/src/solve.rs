@@ -2,8 +2,8 @@
 //! prints and Python's `sprung.solve` returns. The scene is built in f64 whatever its
 //! precision, once per method.
 
-use sprung::{Error, Real, World};
 use sprung::statics::{StaticMethod, StaticResult, StaticSettings, solve};
+use sprung::{Error, Real, World};
 
 use crate::Scene;
 

@@ -112,19 +112,24 @@ pub fn run(args: &SolveArgs, _quiet: bool) -> Result<ExitCode, String> {
         w.write_all(buf.get_ref())
     })?;
     let mut wrote = vec!["summary.json", "rest_positions.npz"];
-    if let Some(best) = report.rows.iter().find(|r| r.converged).or(report.rows.first()) {
+    if let Some(best) = report
+        .rows
+        .iter()
+        .find(|r| r.converged)
+        .or(report.rows.first())
+    {
         let world = scene.build::<f64>().map_err(|e| e.to_string())?;
         let topology = crate::draw::topology(&world, world.model().springs.len());
         let frame = sprung_render::Frame {
             t: 0.0,
-            positions: best
-                .positions
-                .iter()
-                .map(|p| p.map(|c| c as f32))
-                .collect(),
+            positions: best.positions.iter().map(|p| p.map(|c| c as f32)).collect(),
         };
         let opts = sprung_render::ViewOptions {
-            title: Some(format!("{}: rest state ({})", scene.name, best.method.name())),
+            title: Some(format!(
+                "{}: rest state ({})",
+                scene.name,
+                best.method.name()
+            )),
             ..Default::default()
         };
         sprung_render::render_png(&set.file("rest.png"), &topology.view(), &frame, &opts)

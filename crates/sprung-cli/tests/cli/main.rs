@@ -11,5 +11,5 @@ mod energy_flag;
 mod export;
 mod lab;
 mod reverse;
-mod solve;
 mod serve;
+mod solve;

@@ -48,7 +48,10 @@ fn a_hanging_mass_rests_at_mg_over_k_by_both_methods() {
     let r = sprung(&["solve", &scene, "--tol", "1e-9", "--out", &o]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     let table = String::from_utf8_lossy(&r.stdout);
-    assert!(table.starts_with("solve: hanging — rest state, tolerance 1e-9 N"), "{table}");
+    assert!(
+        table.starts_with("solve: hanging — rest state, tolerance 1e-9 N"),
+        "{table}"
+    );
     let json = summary(&out);
     let rows = json["methods"].as_array().unwrap();
     let names: Vec<&str> = rows.iter().map(|r| r["method"].as_str().unwrap()).collect();
@@ -87,7 +90,9 @@ fn the_hanging_rope_agrees_and_the_jelly_is_left_to_damping() {
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     let table = String::from_utf8_lossy(&r.stdout);
     assert!(
-        table.contains("newton   refused: newton: collider 0 'ground' (plane) is a contact constraint"),
+        table.contains(
+            "newton   refused: newton: collider 0 'ground' (plane) is a contact constraint"
+        ),
         "{table}"
     );
     let json = summary(&out);
@@ -96,7 +101,14 @@ fn the_hanging_rope_agrees_and_the_jelly_is_left_to_damping() {
     assert_eq!(json["refused"][0]["method"], "newton");
 
     // Newton alone is refused outright, naming the collider.
-    let r = sprung(&["solve", "scenes/jelly.toml", "--method", "newton", "--out", &o]);
+    let r = sprung(&[
+        "solve",
+        "scenes/jelly.toml",
+        "--method",
+        "newton",
+        "--out",
+        &o,
+    ]);
     assert_eq!(r.status.code(), Some(1));
     assert_eq!(
         String::from_utf8_lossy(&r.stderr),
@@ -163,7 +175,10 @@ fn no_rest_state_bad_options_and_a_cap_are_errors() {
         err.starts_with("error: newton: did not converge in 1 iterations: the residual reached "),
         "{err}"
     );
-    assert!(err.ends_with("above the tolerance 1e-12 N; raise --max-iterations or the tolerance\n"), "{err}");
+    assert!(
+        err.ends_with("above the tolerance 1e-12 N; raise --max-iterations or the tolerance\n"),
+        "{err}"
+    );
     let json = summary(&out);
     assert_eq!(json["converged"], false);
 }

@@ -140,12 +140,7 @@ impl<R: Real> ImplicitEuler<R> {
 }
 
 /// The blocks K (stiffness) and S = dt²·K + dt·D of spring `s` at `x`.
-fn spring_blocks<R: Real>(
-    model: &Model<R>,
-    x: &[Vec3<R>],
-    s: usize,
-    dt: f64,
-) -> (DMat3, DMat3) {
+fn spring_blocks<R: Real>(model: &Model<R>, x: &[Vec3<R>], s: usize, dt: f64) -> (DMat3, DMat3) {
     let Some((kk, nn)) = spring_stiffness(model, x, s, true) else {
         return (DMat3::ZERO, DMat3::ZERO);
     };

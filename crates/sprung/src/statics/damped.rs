@@ -108,7 +108,10 @@ pub(super) fn relax<R: Real>(world: &mut World<R>, tol: f64, cap: u64) -> Result
         std::mem::swap(&mut f, &mut f_prev);
     }
     Ok(Outcome {
-        x: x_prev.iter().map(|p| DVec3::from(to_f64::<R>(*p))).collect(),
+        x: x_prev
+            .iter()
+            .map(|p| DVec3::from(to_f64::<R>(*p)))
+            .collect(),
         converged: at_rest,
         iterations: steps,
         linear_iterations: 0,

@@ -173,7 +173,11 @@ pub fn solve<R: Real>(
         .unwrap_or(method.default_max_iterations());
     let started = Instant::now();
     let kind = world.integrator();
-    let (dt, damping, energy) = (world.dt(), world.damping(), world.settings().energy_tracking);
+    let (dt, damping, energy) = (
+        world.dt(),
+        world.damping(),
+        world.settings().energy_tracking,
+    );
     let snapshot = world.snapshot();
     let outcome = world.without_events(|w| match method {
         StaticMethod::Damped => damped::relax(w, settings.tolerance, cap),
@@ -186,7 +190,11 @@ pub fn solve<R: Real>(
     world.set_energy_tracking(energy);
     world.restore(&snapshot)?;
     let outcome = outcome?;
-    let x: Vec<Vec3<R>> = outcome.x.iter().map(|p| vec3_from::<R>(p.to_array())).collect();
+    let x: Vec<Vec3<R>> = outcome
+        .x
+        .iter()
+        .map(|p| vec3_from::<R>(p.to_array()))
+        .collect();
     world.set_positions(&x)?;
     world.set_velocities(&vec![Vec3::<R>::ZERO; x.len()])?;
     let potential_energy = world.static_potential(&x);
@@ -357,7 +365,8 @@ fn residual<R: Real>(world: &World<R>, x: &[Vec3<R>], f: &[DVec3]) -> (f64, usiz
             };
         }
         let m = fi.length();
-        if !(m <= worst.0) {
+        // (A NaN force is the worst.)
+        if m > worst.0 || m.is_nan() {
             worst = (m, i);
         }
     }

@@ -51,7 +51,10 @@ fn one_spring_stretches_by_mg_over_k_by_both_methods() {
         // A residual force of at most tol moves the mass by at most tol/k along the spring
         // and tol·L/(mg) across it.
         assert!((e - m * G / k).abs() <= tol / k * 1.01, "{method:?}: {e}");
-        assert!(p[0].abs() <= tol * (1.0 + e) / (m * G) * 1.01, "{method:?}: {p:?}");
+        assert!(
+            p[0].abs() <= tol * (1.0 + e) / (m * G) * 1.01,
+            "{method:?}: {p:?}"
+        );
         // The world is left at the rest state, at rest, at its own time and integrator.
         assert_eq!(w.positions()[1].to_array(), p);
         assert_eq!(w.velocities()[1].to_array(), [0.0; 3]);
@@ -107,7 +110,11 @@ fn a_cloth_pinned_at_its_corners_sags_to_one_state_by_both_methods() {
     }
     // It sags: the middle is well below the pins.
     let mid = 6 * 12 + 6;
-    assert!(newton.positions[mid][1] < -0.005, "{:?}", newton.positions[mid]);
+    assert!(
+        newton.positions[mid][1] < -0.005,
+        "{:?}",
+        newton.positions[mid]
+    );
     // The same rest state: the smallest spring stiffness mode of this cloth is well above
     // 1 N/m, so a residual of tol puts each particle within ~tol·n²/1 N/m of it.
     let far = newton
@@ -204,7 +211,10 @@ fn a_solve_stopped_by_its_cap_says_the_residual_it_reached() {
         max_iterations: Some(2),
     };
     let r = solve(&mut w, StaticMethod::Newton, &s).unwrap();
-    assert!(!r.converged && r.iterations == 2 && r.residual > 1e-9, "{r:?}");
+    assert!(
+        !r.converged && r.iterations == 2 && r.residual > 1e-9,
+        "{r:?}"
+    );
     let msg = r.check(1e-9).unwrap_err().to_string();
     let expect = format!(
         "newton: did not converge in 2 iterations: the residual reached {:.3e} N (particle {}), above the tolerance 1e-9 N; raise --max-iterations or the tolerance",
@@ -213,7 +223,12 @@ fn a_solve_stopped_by_its_cap_says_the_residual_it_reached() {
     assert_eq!(msg, expect);
     let r = solve(&mut w, StaticMethod::Damped, &s).unwrap();
     assert!(!r.converged && r.iterations == 2, "{r:?}");
-    assert!(r.check(1e-9).unwrap_err().to_string().starts_with("damped: did not converge in 2 steps: the residual reached "));
+    assert!(
+        r.check(1e-9)
+            .unwrap_err()
+            .to_string()
+            .starts_with("damped: did not converge in 2 steps: the residual reached ")
+    );
 }
 
 #[test]
@@ -231,7 +246,10 @@ fn bad_settings_and_names_are_refused() {
         max_iterations: Some(0),
     };
     let err = solve(&mut w, StaticMethod::Damped, &s).unwrap_err();
-    assert_eq!(err.to_string(), "solve max_iterations: must be at least 1, got 0");
+    assert_eq!(
+        err.to_string(),
+        "solve max_iterations: must be at least 1, got 0"
+    );
     let err = StaticMethod::from_name("gradient").unwrap_err();
     assert_eq!(
         err.to_string(),
