@@ -12,3 +12,4 @@ mod export;
 mod lab;
 mod reverse;
 mod serve;
+mod solve;
