@@ -115,9 +115,10 @@ fn compliances(d: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<(SpringFamily, f64
 #[pymethods]
 impl PyWorld {
     /// Runs the world with the XPBD solver: `substeps` substeps per step, `iterations`
-    /// projections per substep, `tethers` (long-range attachments to the pins) on or off,
-    /// and `compliance`, a dict {family: α in m/N} ("structural", "shear", "bending",
-    /// "custom"; 0 is inextensible) for the families named (the others use α = 1/k).
+    /// projections per substep, `tethers` (long-range constraints: to the pins and along
+    /// cloth rows and ropes) on or off, and `compliance`, a dict {family: α in m/N}
+    /// ("structural", "shear", "bending", "custom"; 0 is inextensible) for the families
+    /// named (the others use α = 1/k).
     #[pyo3(signature = (substeps=1, iterations=1, tethers=false, compliance=None))]
     fn set_xpbd(
         &mut self,

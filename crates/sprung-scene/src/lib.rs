@@ -29,8 +29,9 @@
 //!                                        # "linear" v ← v·(1 − dt·drag), drag >= 0
 //! substeps = 20                          # xpbd only: substeps per step, 1..=10000, default 1
 //! iterations = 1                         # xpbd only: projections per substep, 1..=10000, default 1
-//! tethers = false                        # xpbd only: each free particle at most its rest distance
-//!                                        # along the springs from its nearest pin (default false)
+//! tethers = false                        # xpbd only: long-range constraints: each free particle
+//!                                        # at most its rest distance from the pins, and cloth rows,
+//!                                        # ropes no longer than at rest (default false)
 //!
 //! [[particles]]                          # any number; global indices 0, 1, ... in file order
 //! x = [0.0, 1.0, 0.0]                    # metres

@@ -164,6 +164,17 @@ impl<R: Real> ForceSet<R> {
         self.kinds().map(|(_, f)| f)
     }
 
+    /// The forces summed as they are (neither springs, uniform accelerations nor magnetic
+    /// fields), in the order added, to change.
+    pub fn others_mut(&mut self) -> &mut [Box<dyn Force<R>>] {
+        &mut self.other
+    }
+
+    /// The control forces, to change.
+    pub fn control_mut(&mut self) -> &mut [ControlForce<R>] {
+        &mut self.control
+    }
+
     /// The model's springs as forces (one in a world as made).
     #[must_use]
     pub fn springs(&self) -> &[SpringForces<R>] {

@@ -65,7 +65,9 @@ impl<R: Real> World<R> {
                 .zip(w)
                 .any(|(fi, wi)| *wi != R::zero() && *fi != Vec3::<R>::ZERO)
         };
-        for force in self.forces.iter_mut() {
+        // Springs and uniform accelerations have a potential, and a magnetic field does not
+        // push a particle at rest: only the other forces and the control forces can.
+        for force in self.forces.others_mut() {
             if force.potential_energy(&ctx).is_some() {
                 continue;
             }
@@ -75,7 +77,7 @@ impl<R: Real> World<R> {
                 return Some(force.name().to_string());
             }
         }
-        for force in self.control.forces.iter_mut() {
+        for force in self.forces.control_mut() {
             f.fill(Vec3::<R>::ZERO);
             force.accumulate(&ctx, &mut f);
             if pushes(&f) {
