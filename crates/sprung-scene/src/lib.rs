@@ -241,6 +241,7 @@ mod contact_apply;
 mod control;
 mod format;
 mod hair_parse;
+pub mod npz;
 mod obj;
 mod parse;
 mod physics;

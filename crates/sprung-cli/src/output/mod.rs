@@ -2,7 +2,7 @@
 //! folder, then a rename).
 
 pub mod csv;
-pub mod npz;
+pub use sprung_scene::npz;
 pub mod set;
 pub mod summary;
 
