@@ -503,7 +503,8 @@ def write_png(path: Path, rows: list[dict], machine: str, frames: int) -> str | 
         mine = [r for r in rows if label(r) == lab]
         sprung = lab.startswith("sprung")
         style = dict(linestyle="-" if sprung else "--", linewidth=2.2 if sprung else 1.4)
-        color = f"C{k % 10}"
+        # One colour per configuration (tab20 has twenty; the default cycle only ten).
+        color = plt.get_cmap("tab20")(k % 20)
         times = sorted((int(r["n"]), num(r["ms_per_frame"]), r.get("status") == OK)
                        for r in mine if num(r.get("ms_per_frame")))
         if not times:
