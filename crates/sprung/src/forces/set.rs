@@ -164,6 +164,14 @@ impl<R: Real> ForceSet<R> {
         self.kinds().map(|(_, f)| f)
     }
 
+    /// The forces summed as they are, then the control forces, mutable (for code that
+    /// evaluates one force at a time).
+    pub fn others_mut(&mut self) -> impl Iterator<Item = &mut dyn Force<R>> + '_ {
+        let other = self.other.iter_mut().map(|f| &mut **f as &mut dyn Force<R>);
+        let control = self.control.iter_mut().map(|f| f as &mut dyn Force<R>);
+        other.chain(control)
+    }
+
     /// The model's springs as forces (one in a world as made).
     #[must_use]
     pub fn springs(&self) -> &[SpringForces<R>] {

@@ -5,7 +5,7 @@
 use glam::DVec3;
 
 use super::World;
-use crate::forces::{Force, ForceContext};
+use crate::forces::ForceContext;
 use crate::integrators::System;
 use crate::real::{Real, Vec3, Vector3, to_f64};
 
@@ -65,7 +65,7 @@ impl<R: Real> World<R> {
                 .zip(w)
                 .any(|(fi, wi)| *wi != R::zero() && *fi != Vec3::<R>::ZERO)
         };
-        for force in self.forces.iter_mut() {
+        for force in self.forces.others_mut() {
             if force.potential_energy(&ctx).is_some() {
                 continue;
             }
@@ -73,13 +73,6 @@ impl<R: Real> World<R> {
             force.accumulate(&ctx, &mut f);
             if pushes(&f) {
                 return Some(force.name().to_string());
-            }
-        }
-        for force in self.control.forces.iter_mut() {
-            f.fill(Vec3::<R>::ZERO);
-            force.accumulate(&ctx, &mut f);
-            if pushes(&f) {
-                return Some("control".to_string());
             }
         }
         None
