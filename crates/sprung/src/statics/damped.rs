@@ -68,7 +68,7 @@ pub(super) fn relax<R: Real>(world: &mut World<R>, tol: f64, cap: u64) -> Result
     let mut x_prev = world.positions().to_vec();
     let mut f_prev = vec![DVec3::ZERO; n];
     world.rest_forces(&x_prev, &mut scratch, &mut f_prev);
-    let mut res = residual(world, &x_prev, &f_prev);
+    let mut res = residual(world, &x_prev, &f_prev, true);
     let mut f = vec![DVec3::ZERO; n];
     let mut omega = 0.0f64;
     let mut steps = 0;
@@ -93,7 +93,7 @@ pub(super) fn relax<R: Real>(world: &mut World<R>, tol: f64, cap: u64) -> Result
         if den > 0.0 && num > 0.0 {
             omega = (num / den).sqrt().min(omega_max.max(f64::MIN_POSITIVE));
         }
-        res = residual(world, &x, &f);
+        res = residual(world, &x, &f, true);
         if res.0 <= tol {
             // At rest, not passing through the equilibrium: the motion left is small too.
             world.velocities_into(&mut v);

@@ -16,8 +16,10 @@
 //! it was (time, integrator, dt, damping) but for its positions, set to the rest state found,
 //! and its velocities, set to zero.
 
+mod contact;
 mod damped;
 mod newton;
+mod pcg;
 
 use std::time::Instant;
 
@@ -233,11 +235,16 @@ fn check_solvable<R: Real>(world: &mut World<R>, method: StaticMethod) -> Result
         });
     }
     if method == StaticMethod::Newton {
-        if let Some((i, c)) = world.colliders().iter().enumerate().next() {
+        if let Some((i, c)) = world
+            .colliders()
+            .iter()
+            .enumerate()
+            .find(|(_, c)| c.is_moving())
+        {
             return Err(Error::Unsupported {
                 integrator: "newton",
                 message: format!(
-                    "collider {i} '{}' ({}) is a contact constraint, not a force with a potential energy, so Newton's method cannot handle it; use the damped method, which steps the contacts",
+                    "collider {i} '{}' ({}) moves along keyframes, so there is no one surface for a rest state to lie on; Newton's method takes fixed colliders only: remove its keyframes or use the damped method",
                     c.name,
                     c.shape.type_name()
                 ),
@@ -329,14 +336,16 @@ fn check_held<R: Real>(world: &mut World<R>) -> Result<()> {
 }
 
 /// The residual (physics.md §8.1) of the net forces `f` at positions `x`: the largest
-/// |f_i| over free particles, less what the colliders touched can take; and its particle.
-fn residual<R: Real>(world: &World<R>, x: &[Vec3<R>], f: &[DVec3]) -> (f64, usize) {
+/// |f_i| over free particles, less what the colliders touched can take (with `friction`, the
+/// tangential part within the static friction cone too; without, the normal part only: the
+/// frictionless problem Newton's method solves); and its particle.
+fn residual<R: Real>(world: &World<R>, x: &[Vec3<R>], f: &[DVec3], friction: bool) -> (f64, usize) {
     let model = world.model();
     let t = world.time();
     let shapes: Vec<_> = world
         .colliders()
         .iter()
-        .map(|c| (c.shape_at(t), c.material.static_friction))
+        .map(|c| (c.shape_at(t), if friction { c.material.static_friction } else { 0.0 }))
         .collect();
     let mut worst = (0.0, 0);
     for (i, fi) in f.iter().enumerate() {
@@ -348,8 +357,7 @@ fn residual<R: Real>(world: &World<R>, x: &[Vec3<R>], f: &[DVec3]) -> (f64, usiz
         let mut fi = *fi;
         for (shape, mu) in &shapes {
             let (dist, n) = shape.distance(p, DVec3::ZERO);
-            // In contact: on the surface up to the contact stage's skin and rounding.
-            if dist - r > 1e-9 * (1.0 + p.abs().max_element() + r) {
+            if !contact::touches(dist, r, p) {
                 continue;
             }
             let fn_ = fi.dot(n);
@@ -373,5 +381,7 @@ fn residual<R: Real>(world: &World<R>, x: &[Vec3<R>], f: &[DVec3]) -> (f64, usiz
     worst
 }
 
+#[cfg(test)]
+mod contact_tests;
 #[cfg(test)]
 mod tests;

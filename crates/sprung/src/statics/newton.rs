@@ -18,31 +18,50 @@
 
 use glam::{DMat3, DVec3};
 
+use super::contact::Contacts;
+use super::pcg::Filtered;
 use super::{Outcome, residual};
 use crate::error::Result;
-use crate::integrators::{PcgWork, SolverSettings, spring_stiffness};
+use crate::integrators::{PcgWork, spring_stiffness};
 use crate::real::{Real, Vec3, Vector3, to_f64, vec3_from};
 use crate::world::World;
 
-/// The inner solve: relative residual and iteration cap.
-const INNER: SolverSettings = SolverSettings {
-    tolerance: 1e-6,
-    max_iterations: 2000,
-};
+/// The inner solve's iteration cap.
+const INNER_CAP: u32 = 2000;
+
+/// Eisenstat–Walker forcing terms (their choice 2): η_k = γ·(‖f_k‖/‖f_{k−1}‖)^α, kept at
+/// least γ·η_{k−1}^α while that is above 0.1, at most `ETA_MAX`, and at least what the
+/// tolerance needs (no solve tighter than the residual asked for).
+const ETA_MAX: f64 = 0.5;
+const ETA_GAMMA: f64 = 0.9;
+const ETA_ALPHA: f64 = 2.0;
+/// The forcing term of the true Hessian's solve stops short of this (a tighter solve near
+/// the rest state, where Newton's quadratic convergence pays for it).
+const ETA_MIN: f64 = 1e-10;
 
 /// Minimises the potential energy of `world` until the residual is at most `tol` (N) or
 /// `cap` iterations have run.
 pub(super) fn minimise<R: Real>(world: &mut World<R>, tol: f64, cap: u64) -> Result<Outcome> {
     let n = world.model().particle_count();
     let ns = world.model().springs.len();
+    let contacts = Contacts::of(world);
+    let radius: Vec<f64> = world.model().radius.iter().map(|r| r.as_f64()).collect();
     let mut x = world.positions().to_vec();
+    if !contacts.is_empty() {
+        // Start outside every collider.
+        for i in (0..n).filter(|&i| world.model().inv_mass[i] != R::zero()) {
+            let p = contacts.project(DVec3::from(to_f64::<R>(x[i])), radius[i]);
+            x[i] = vec3_from::<R>(p.to_array());
+        }
+    }
     let mut scratch = Vec::new();
     let mut f = vec![DVec3::ZERO; n];
     world.rest_forces(&x, &mut scratch, &mut f);
-    let mut res = residual(world, &x, &f);
+    let mut res = residual(world, &x, &f, false);
     let mut u = world.static_potential(&x);
     let mut work = PcgWork::default();
     work.resize(n, ns);
+    let mut cg = Filtered::new(n, ns);
 
     // The shift starts at a thousandth of the stiffest particle's K/m.
     fill_blocks(world, &x, &mut work, true);
@@ -55,21 +74,26 @@ pub(super) fn minimise<R: Real>(world: &mut World<R>, tol: f64, cap: u64) -> Res
     let mut f_trial = vec![DVec3::ZERO; n];
     // Whether the last step was a full one: near the rest state the true Hessian is tried.
     let mut full = false;
+    let (mut eta, mut f_norm_prev) = (ETA_MAX, f64::NAN);
     while res.0 > tol && iterations < cap {
         iterations += 1;
         if iterations > 1 {
             fill_blocks(world, &x, &mut work, true);
         }
         work.mass_scale = mu;
-        // The preconditioner is always the clamped (definite) diagonal.
-        precondition(world, &mut work, mu);
-        for (bi, fi) in work.b.iter_mut().zip(&f) {
-            *bi = *fi;
-        }
+        contacts.filters(world, &x, &f, &mut cg.filter);
+        // The preconditioner is always the clamped (definite) block diagonal.
+        cg.precondition(world.model(), &work, mu);
+        let f_norm = (0..n)
+            .map(|i| (cg.filter[i] * f[i]).length_squared())
+            .sum::<f64>()
+            .sqrt();
+        eta = forcing(eta, f_norm, f_norm_prev, tol);
+        f_norm_prev = f_norm;
         let mut solved = false;
         if full {
             fill_blocks(world, &x, &mut work, false);
-            let r = work.solve(world.model(), INNER);
+            let r = cg.solve(world.model(), &work, &f, eta, INNER_CAP);
             linear += u64::from(r.iterations);
             solved = r.converged;
             if !solved {
@@ -78,30 +102,36 @@ pub(super) fn minimise<R: Real>(world: &mut World<R>, tol: f64, cap: u64) -> Res
             }
         }
         if !solved {
-            linear += u64::from(work.solve(world.model(), INNER).iterations);
+            linear += u64::from(cg.solve(world.model(), &work, &f, eta, INNER_CAP).iterations);
         }
-        let mut d = work.dv.clone();
-        let mut slope: f64 = d.iter().zip(&f).map(|(a, b)| a.dot(*b)).sum();
+        let mut d = cg.dx.clone();
+        let slope: f64 = d.iter().zip(&f).map(|(a, b)| a.dot(*b)).sum();
         if !(slope.is_finite() && slope > 0.0) {
             // Not a descent direction: preconditioned steepest descent instead.
-            for i in 0..n {
-                d[i] = work.pinv[i] * f[i];
+            for (i, di) in d.iter_mut().enumerate() {
+                *di = cg.apply_preconditioner(i, f[i]);
             }
-            slope = d.iter().zip(&f).map(|(a, b)| a.dot(*b)).sum();
         }
         let mut alpha = 1.0;
         let mut accepted = false;
         for _ in 0..40 {
+            let mut moved = 0.0;
             for i in 0..n {
-                let p = DVec3::from(to_f64::<R>(x[i])) + d[i] * alpha;
+                let p0 = DVec3::from(to_f64::<R>(x[i]));
+                let mut p = p0 + d[i] * alpha;
+                if !contacts.is_empty() && d[i] != DVec3::ZERO {
+                    p = contacts.project(p, radius[i]);
+                }
                 trial[i] = vec3_from::<R>(p.to_array());
+                moved += f[i].dot(DVec3::from(to_f64::<R>(trial[i])) - p0);
             }
             let u_trial = world.static_potential(&trial);
-            if u_trial <= u - 1e-4 * alpha * slope {
+            // Armijo along the projected path: U falls by at least 10⁻⁴ of f·Δx.
+            if moved > 0.0 && u_trial <= u - 1e-4 * moved {
                 accepted = true;
             } else if (u_trial - u).abs() <= 1e-12 * u.abs().max(f64::MIN_POSITIVE) {
                 world.rest_forces(&trial, &mut scratch, &mut f_trial);
-                accepted = residual(world, &trial, &f_trial).0 < res.0;
+                accepted = residual(world, &trial, &f_trial, false).0 < res.0;
             }
             if accepted {
                 u = u_trial;
@@ -121,7 +151,7 @@ pub(super) fn minimise<R: Real>(world: &mut World<R>, tol: f64, cap: u64) -> Res
         };
         std::mem::swap(&mut x, &mut trial);
         world.rest_forces(&x, &mut scratch, &mut f);
-        res = residual(world, &x, &f);
+        res = residual(world, &x, &f, false);
     }
     Ok(Outcome {
         x: x.iter().map(|p| DVec3::from(to_f64::<R>(*p))).collect(),
@@ -131,6 +161,24 @@ pub(super) fn minimise<R: Real>(world: &mut World<R>, tol: f64, cap: u64) -> Res
         residual: res,
         dt: None,
     })
+}
+
+/// The forcing term η_k of this iteration from the last one's `eta`, the norm of the force
+/// Newton zeroes now (`f_norm`) and before (`f_prev`, NaN at the first iteration), and the
+/// tolerance `tol` on the largest force (module docs).
+fn forcing(eta: f64, f_norm: f64, f_prev: f64, tol: f64) -> f64 {
+    let mut next = if f_prev.is_nan() || f_prev == 0.0 {
+        ETA_MAX
+    } else {
+        ETA_GAMMA * (f_norm / f_prev).powf(ETA_ALPHA)
+    };
+    let kept = ETA_GAMMA * eta.powf(ETA_ALPHA);
+    if kept > 0.1 {
+        next = next.max(kept);
+    }
+    // A linear residual of at most tol/2 in the 2-norm leaves every force below tol/2.
+    let needed = if f_norm > 0.0 { 0.5 * tol / f_norm } else { 1.0 };
+    next.min(ETA_MAX).max(needed.min(ETA_MAX)).max(ETA_MIN)
 }
 
 /// Each spring's stiffness block K at `x` into `work.s`, clamped (positive semi-definite)
@@ -156,22 +204,4 @@ fn stiffest<R: Real>(world: &World<R>, work: &PcgWork) -> f64 {
             (diag.x_axis.x + diag.y_axis.y + diag.z_axis.z) / (3.0 * model.mass[i].as_f64())
         })
         .fold(0.0, f64::max)
-}
-
-/// `work.pinv` = the inverse of each free particle's diagonal block μ·m·I + Σ K (zero for
-/// pinned particles); `work.b` of pinned particles zero.
-fn precondition<R: Real>(world: &World<R>, work: &mut PcgWork, mu: f64) {
-    let model = world.model();
-    let inc = model.incidence();
-    for i in 0..model.particle_count() {
-        if model.inv_mass[i] == R::zero() {
-            work.pinv[i] = DMat3::ZERO;
-            continue;
-        }
-        let mut diag = DMat3::IDENTITY * (mu * model.mass[i].as_f64());
-        for &e in &inc.entries[inc.offsets[i] as usize..inc.offsets[i + 1] as usize] {
-            diag += work.s[(e >> 1) as usize];
-        }
-        work.pinv[i] = diag.inverse();
-    }
 }

@@ -137,31 +137,6 @@ fn a_cloth_pinned_at_its_corners_sags_to_one_state_by_both_methods() {
 }
 
 #[test]
-fn a_particle_on_the_ground_is_at_rest_for_damping_and_refused_by_newton() {
-    let mut b = ModelBuilder::new();
-    let a = b.add_particle(Particle::at([0.0, 0.5, 0.0], 0.1));
-    let c = b.add_particle(Particle::at([0.8, 0.5, 0.0], 0.1));
-    b.add_spring(a, c, SpringParams::new(30.0, 0.0), Some(1.0));
-    let mut w = world(b);
-    let ground = Collider::new("ground", Shape::plane([0.0; 3], [0.0, 1.0, 0.0]).unwrap());
-    w.add_collider(ground).unwrap();
-    let err = solve(&mut w, StaticMethod::Newton, &settings(1e-6)).unwrap_err();
-    assert_eq!(
-        err.to_string(),
-        "newton: collider 0 'ground' (plane) is a contact constraint, not a force with a potential energy, so Newton's method cannot handle it; use the damped method, which steps the contacts"
-    );
-    let r = solve(&mut w, StaticMethod::Damped, &settings(1e-6)).unwrap();
-    assert!(r.converged, "{r:?}");
-    // Both on the ground (radius 0), the spring at its rest length (no friction: the
-    // ground takes no sideways force, so the spring's own must vanish).
-    for p in [r.positions[0], r.positions[1]] {
-        assert!(p[1].abs() < 1e-6, "{p:?}");
-    }
-    let len = (DVec3::from(r.positions[1]) - DVec3::from(r.positions[0])).length();
-    assert!((len - 1.0).abs() <= 1e-6 / 30.0 * 1.01, "{len}");
-}
-
-#[test]
 fn a_scene_without_pin_or_collider_is_refused_before_solving() {
     let mut b = ModelBuilder::new();
     let a = b.add_particle(Particle::at([0.0, 0.0, 0.0], 1.0));
