@@ -24,6 +24,7 @@ fn row<'py>(py: Python<'py>, r: &StaticResult) -> PyResult<Bound<'py, PyDict>> {
     d.set_item("linear_iterations", r.linear_iterations)?;
     d.set_item("residual", r.residual)?;
     d.set_item("residual_particle", r.residual_particle)?;
+    d.set_item("frictionless_residual", r.frictionless_residual)?;
     d.set_item("potential_energy", r.potential_energy)?;
     d.set_item("dt", r.dt)?;
     d.set_item("wall_seconds", r.wall_seconds)?;

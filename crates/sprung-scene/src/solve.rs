@@ -34,8 +34,13 @@ pub struct SolveReport {
     pub rows: Vec<StaticResult>,
     /// Methods that refused this scene, with why (only when more than one was asked for).
     pub refused: Vec<(StaticMethod, String)>,
-    /// The largest distance between the rest states of two methods that both converged, m.
+    /// The largest distance between the rest states of two methods that both converged, m,
+    /// where they are comparable: not where friction holds one of them (Newton finds the
+    /// frictionless rest state, physics.md §8.3).
     pub max_difference: Option<f64>,
+    /// Why two converged rest states were not compared: the frictionless residual (N) of
+    /// the method that friction holds.
+    pub held_by_friction: Option<(StaticMethod, f64)>,
 }
 
 impl SolveReport {
@@ -85,6 +90,12 @@ impl SolveReport {
         }
         for (m, why) in &self.refused {
             s.push_str(&format!("  {:<8} refused: {why}\n", m.name()));
+        }
+        if let Some((m, f)) = self.held_by_friction {
+            s.push_str(&format!(
+                "  not compared: friction holds the {} rest state (without friction its residual is {f:.3e} N), and Newton finds the frictionless one\n",
+                m.name()
+            ));
         }
         if let Some(d) = self.max_difference {
             s.push_str(&format!(
@@ -141,7 +152,13 @@ pub fn solve_world<R: Real>(
         }
     }
     let converged: Vec<&StaticResult> = rows.iter().filter(|r| r.converged).collect();
-    let max_difference = (converged.len() >= 2).then(|| {
+    let held_by_friction = converged
+        .iter()
+        .find(|r| r.frictionless_residual > settings.tolerance)
+        .map(|r| (r.method, r.frictionless_residual));
+    let comparable = converged.len() >= 2 && held_by_friction.is_none();
+    let held_by_friction = held_by_friction.filter(|_| converged.len() >= 2);
+    let max_difference = comparable.then(|| {
         let (a, b) = (&converged[0].positions, &converged[1].positions);
         a.iter()
             .zip(b)
@@ -157,5 +174,6 @@ pub fn solve_world<R: Real>(
         rows,
         refused,
         max_difference,
+        held_by_friction,
     })
 }

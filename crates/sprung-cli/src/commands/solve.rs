@@ -40,6 +40,7 @@ fn row_json(r: &StaticResult) -> serde_json::Value {
         "linear_iterations": r.linear_iterations,
         "residual": r.residual,
         "residual_particle": r.residual_particle,
+        "frictionless_residual": r.frictionless_residual,
         "potential_energy": r.potential_energy,
         "dt": r.dt,
         "wall_seconds": r.wall_seconds,
@@ -57,6 +58,7 @@ pub fn to_json(r: &SolveReport) -> serde_json::Value {
         "methods": r.rows.iter().map(row_json).collect::<Vec<_>>(),
         "refused": r.refused.iter().map(|(m, why)| serde_json::json!({"method": m.name(), "reason": why})).collect::<Vec<_>>(),
         "max_difference": r.max_difference,
+        "held_by_friction": r.held_by_friction.map(|(m, f)| serde_json::json!({"method": m.name(), "frictionless_residual": f})),
     })
 }
 

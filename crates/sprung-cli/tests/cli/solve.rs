@@ -72,7 +72,7 @@ fn a_hanging_mass_rests_at_mg_over_k_by_both_methods() {
 }
 
 #[test]
-fn the_hanging_rope_agrees_and_the_jelly_is_left_to_damping() {
+fn the_hanging_rope_and_the_frictionless_jelly_agree_and_friction_is_not_compared() {
     let dir = tmp("rope");
     let out = dir.join("rope");
     let o = out.to_string_lossy().into_owned();
@@ -84,36 +84,49 @@ fn the_hanging_rope_agrees_and_the_jelly_is_left_to_damping() {
     let newton = &json["methods"][0];
     assert!(newton["iterations"].as_u64().unwrap() <= 50, "{newton}");
 
+    // The jelly on a frictionless ground: one rest state, which both methods find.
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let text = std::fs::read_to_string(root.join("scenes/jelly.toml")).unwrap();
+    assert!(text.contains("friction = 0.6"));
+    let scene = dir.join("jelly0.toml");
+    std::fs::write(&scene, text.replace("friction = 0.6", "friction = 0.0")).unwrap();
+    let out = dir.join("jelly0");
+    let o = out.to_string_lossy().into_owned();
+    let r = sprung(&["solve", &scene.to_string_lossy(), "--out", &o]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let json = summary(&out);
+    assert_eq!(json["methods"][0]["method"], "newton");
+    assert_eq!(json["methods"][1]["method"], "damped");
+    assert_eq!(json["converged"], true);
+    assert!(json["held_by_friction"].is_null(), "{json}");
+    // A residual of 1e-6 N on springs of 80 N/m and up moves no particle by 1e-6 m.
+    assert!(json["max_difference"].as_f64().unwrap() < 1e-6, "{json}");
+    let newton = &json["methods"][0];
+    assert!(newton["iterations"].as_u64().unwrap() <= 30, "{newton}");
+
+    // With its friction of 0.6, damping stops where friction holds it, and Newton finds
+    // the frictionless rest state: converged, but not compared.
     let out = dir.join("jelly");
     let o = out.to_string_lossy().into_owned();
-    let r = sprung(&["solve", "scenes/jelly.toml", "--tol", "1e-5", "--out", &o]);
+    let r = sprung(&["solve", "scenes/jelly.toml", "--out", &o]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
-    let table = String::from_utf8_lossy(&r.stdout);
-    assert!(
-        table.contains(
-            "newton   refused: newton: collider 0 'ground' (plane) is a contact constraint"
-        ),
-        "{table}"
-    );
     let json = summary(&out);
-    assert_eq!(json["methods"].as_array().unwrap().len(), 1);
-    assert_eq!(json["methods"][0]["method"], "damped");
-    assert_eq!(json["refused"][0]["method"], "newton");
-
-    // Newton alone is refused outright, naming the collider.
-    let r = sprung(&[
-        "solve",
-        "scenes/jelly.toml",
-        "--method",
-        "newton",
-        "--out",
-        &o,
-    ]);
-    assert_eq!(r.status.code(), Some(1));
+    assert_eq!(json["converged"], true);
+    assert!(json["max_difference"].is_null(), "{json}");
+    assert_eq!(json["held_by_friction"]["method"], "damped");
+    let f = json["held_by_friction"]["frictionless_residual"]
+        .as_f64()
+        .unwrap();
+    assert!(f > 1e-6, "{json}");
     assert_eq!(
-        String::from_utf8_lossy(&r.stderr),
-        "error: newton: collider 0 'ground' (plane) is a contact constraint, not a force with a potential energy, so Newton's method cannot handle it; use the damped method, which steps the contacts\n"
+        json["methods"][1]["frictionless_residual"].as_f64(),
+        Some(f)
     );
+    let table = String::from_utf8_lossy(&r.stdout);
+    let line = format!(
+        "  not compared: friction holds the damped rest state (without friction its residual is {f:.3e} N), and Newton finds the frictionless one"
+    );
+    assert!(table.contains(&line), "{table}");
 }
 
 #[test]

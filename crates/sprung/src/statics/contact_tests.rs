@@ -183,7 +183,6 @@ fn a_rope_draped_over_a_frictionless_sphere_rests_the_same_by_both_methods() {
             let x = -1.0 + 2.0 * i as f64 / n as f64;
             let mut p = Particle::at([x, 0.4, 0.0], 0.02);
             p.radius = 0.01;
-            let mut p = p;
             if i == n - 1 {
                 p.x = [1.0, 0.0, 0.0];
                 p.pinned = true;

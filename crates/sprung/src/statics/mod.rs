@@ -5,8 +5,10 @@
 //!   (symplectic Euler, contacts included) with velocity damping kept critical for the
 //!   slowest mode, until the residual is below the tolerance (dynamic relaxation, §8.2).
 //! - [`StaticMethod::Newton`] (statics/newton.rs): Newton's method on the total potential
-//!   energy, the springs' Hessian solved by the conjugate gradients of implicit Euler, with
-//!   a mass-proportional shift and a backtracking line search (§8.3).
+//!   energy, the springs' Hessian solved inexactly (Eisenstat–Walker) by block-Jacobi
+//!   conjugate gradients restricted to what the colliders allow (statics/pcg.rs,
+//!   statics/contact.rs), with a mass-proportional shift and a projected backtracking line
+//!   search; the frictionless rest state (§8.3).
 //!
 //! The residual (§8.1) is the largest net force, in newtons, on a free particle at rest,
 //! leaving out what a collider the particle touches can push back (its normal part into the
@@ -129,6 +131,9 @@ pub struct StaticResult {
     pub residual: f64,
     /// The particle with that largest force.
     pub residual_particle: usize,
+    /// The residual at the end with every collider taken as frictionless, N: at most the
+    /// tolerance where friction is not what holds the rest state (Newton's always is).
+    pub frictionless_residual: f64,
     /// The potential energy at the end, J (every force's that has one).
     pub potential_energy: f64,
     /// The damped step's dt, s (`None` for Newton).
@@ -161,7 +166,8 @@ impl StaticResult {
 
 /// Finds the rest state of `world` by `method` (module docs; physics.md §8). Errors before
 /// solving for a world with no rest state (§8.4), particle–particle collisions, and, for
-/// Newton, colliders or a force without a potential that acts at rest; a run that does not
+/// Newton, moving colliders or a force without a potential that acts at rest (Newton takes
+/// fixed colliders as frictionless one-sided constraints, §8.3); a run that does not
 /// converge is `Ok` with `converged: false` ([`StaticResult::check`]).
 pub fn solve<R: Real>(
     world: &mut World<R>,
@@ -200,6 +206,9 @@ pub fn solve<R: Real>(
     world.set_positions(&x)?;
     world.set_velocities(&vec![Vec3::<R>::ZERO; x.len()])?;
     let potential_energy = world.static_potential(&x);
+    let mut f = vec![DVec3::ZERO; x.len()];
+    world.rest_forces(&x, &mut Vec::new(), &mut f);
+    let frictionless_residual = residual(world, &x, &f, false).0;
     Ok(StaticResult {
         method,
         converged: outcome.converged,
@@ -207,6 +216,7 @@ pub fn solve<R: Real>(
         linear_iterations: outcome.linear_iterations,
         residual: outcome.residual.0,
         residual_particle: outcome.residual.1,
+        frictionless_residual,
         potential_energy,
         dt: outcome.dt,
         wall_seconds: started.elapsed().as_secs_f64(),
@@ -345,7 +355,16 @@ fn residual<R: Real>(world: &World<R>, x: &[Vec3<R>], f: &[DVec3], friction: boo
     let shapes: Vec<_> = world
         .colliders()
         .iter()
-        .map(|c| (c.shape_at(t), if friction { c.material.static_friction } else { 0.0 }))
+        .map(|c| {
+            (
+                c.shape_at(t),
+                if friction {
+                    c.material.static_friction
+                } else {
+                    0.0
+                },
+            )
+        })
         .collect();
     let mut worst = (0.0, 0);
     for (i, fi) in f.iter().enumerate() {

@@ -6,7 +6,10 @@
 //! the negative transverse terms of compressed springs; if the conjugate gradients meet
 //! negative curvature there (or do not converge), the iteration is solved again with those
 //! terms clamped at 0 (K positive semi-definite), as after a shortened step always. The
-//! preconditioner is the clamped diagonal. The shift μ·M (Levenberg–Marquardt in the mass
+//! conjugate gradients (statics/pcg.rs) are block-Jacobi preconditioned by the clamped
+//! diagonal blocks and stop at the Eisenstat–Walker forcing term η_k (inexact Newton); with
+//! colliders they run in the displacements the active contacts allow (statics/contact.rs)
+//! and every trial point is projected out of the colliders. The shift μ·M (Levenberg–Marquardt in the mass
 //! metric) makes the matrix definite where K is only semi-definite (a flat cloth has no
 //! stiffness across its plane) and keeps the first steps short when the start is far from
 //! rest; it is divided by 8 after a full step and multiplied by 4 after a shortened one, so
@@ -32,7 +35,7 @@ const INNER_CAP: u32 = 2000;
 /// Eisenstat–Walker forcing terms (their choice 2): η_k = γ·(‖f_k‖/‖f_{k−1}‖)^α, kept at
 /// least γ·η_{k−1}^α while that is above 0.1, at most `ETA_MAX`, and at least what the
 /// tolerance needs (no solve tighter than the residual asked for).
-const ETA_MAX: f64 = 0.5;
+const ETA_MAX: f64 = 0.1;
 const ETA_GAMMA: f64 = 0.9;
 const ETA_ALPHA: f64 = 2.0;
 /// The forcing term of the true Hessian's solve stops short of this (a tighter solve near
@@ -102,7 +105,10 @@ pub(super) fn minimise<R: Real>(world: &mut World<R>, tol: f64, cap: u64) -> Res
             }
         }
         if !solved {
-            linear += u64::from(cg.solve(world.model(), &work, &f, eta, INNER_CAP).iterations);
+            linear += u64::from(
+                cg.solve(world.model(), &work, &f, eta, INNER_CAP)
+                    .iterations,
+            );
         }
         let mut d = cg.dx.clone();
         let slope: f64 = d.iter().zip(&f).map(|(a, b)| a.dot(*b)).sum();
@@ -177,7 +183,11 @@ fn forcing(eta: f64, f_norm: f64, f_prev: f64, tol: f64) -> f64 {
         next = next.max(kept);
     }
     // A linear residual of at most tol/2 in the 2-norm leaves every force below tol/2.
-    let needed = if f_norm > 0.0 { 0.5 * tol / f_norm } else { 1.0 };
+    let needed = if f_norm > 0.0 {
+        0.5 * tol / f_norm
+    } else {
+        1.0
+    };
     next.min(ETA_MAX).max(needed.min(ETA_MAX)).max(ETA_MIN)
 }
 

@@ -3,7 +3,6 @@
 
 use super::*;
 use crate::builder::{ClothDesc, ModelBuilder, Particle};
-use crate::collide::{Collider, Shape};
 use crate::forces::Gravity;
 use crate::integrators::IntegratorKind;
 use crate::model::SpringParams;
