@@ -50,16 +50,22 @@ def test_a_scene_file_by_both_methods_agrees():
     assert rows.table.startswith("solve: hanging_rope")
 
 
-def test_newton_refuses_a_collider_and_damping_handles_it():
+def test_newton_rests_the_jelly_on_the_ground_without_friction():
     scene = SCENES / "jelly.toml"
-    with pytest.raises(ValueError, match=r"newton: collider 0 'ground' \(plane\) is a contact constraint"):
-        sprung.solve(scene, method="newton")
     rows = sprung.solve(scene, method="both", tol=1e-5)
-    assert [r["method"] for r in rows] == ["damped"]
-    assert rows.refused[0][0] == "newton" and "collider 0 'ground'" in rows.refused[0][1]
-    assert rows[0]["converged"]
-    # Resting on the ground (y = 0), not fallen through it.
-    assert rows[0]["positions"][:, 1].min() >= -1e-9
+    assert [r["method"] for r in rows] == ["newton", "damped"]
+    assert all(r["converged"] for r in rows) and rows.refused == []
+    newton, damped = rows
+    # Newton's residual is the frictionless one; friction (0.6) holds the damped rest
+    # state, so the two are not compared.
+    assert newton["frictionless_residual"] == newton["residual"] <= 1e-5
+    assert damped["frictionless_residual"] > 1e-5
+    assert rows.max_difference is None
+    assert "not compared: friction holds the damped rest state" in rows.table
+    # Both resting on the ground (y = 0), not fallen through it, with one energy.
+    for r in rows:
+        assert r["positions"][:, 1].min() >= -1e-9
+    assert abs(newton["potential_energy"] - damped["potential_energy"]) <= 1e-8 * abs(newton["potential_energy"])
 
 
 def test_a_world_that_falls_forever_is_refused():

@@ -58,15 +58,16 @@ def solve(world_or_scene: WorldOrScene, method: str = "both", tol: float = 1e-6,
     force on every free particle is at most ``tol`` newtons.
 
     ``method``: ``"damped"`` (explicit steps with critical damping; handles colliders),
-    ``"newton"`` (Newton's method on the potential energy with a line search; refuses
-    colliders) or ``"both"`` (Newton first, each from the same start). A World is solved in
+    ``"newton"`` (Newton's method on the potential energy with a line search; fixed
+    colliders as frictionless one-sided constraints, moving ones refused) or ``"both"`` (Newton first, each from the same start). A World is solved in
     its own precision and left at the rest state with zero velocities (its time, integrator,
     dt and damping unchanged); a Scene or a path is built in float64. ``max_iterations`` caps
     Newton's iterations or the damped steps (default 200 and 1,000,000).
 
     Returns a ``SolveRows``: per method a dict with ``method``, ``converged``, ``iterations``
     (Newton iterations or damped steps), ``linear_iterations`` (conjugate-gradient ones),
-    ``residual`` (N), ``residual_particle``, ``potential_energy`` (J), ``dt`` (the damped
+    ``residual`` (N), ``residual_particle``, ``frictionless_residual`` (N, every collider
+    taken as frictionless), ``potential_energy`` (J), ``dt`` (the damped
     step, s, or None), ``wall_seconds`` and ``positions`` ((N, 3) float64). Raises
     ValueError for a scene with no rest state (nothing pinned, no collider, under gravity)
     or one the only method asked for refuses, and RuntimeError naming the residual reached
