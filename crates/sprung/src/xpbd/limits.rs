@@ -176,23 +176,16 @@ fn split(particles: &[u32], spring: &impl Fn(u32, u32) -> Option<u32>, out: &mut
 
 /// The structural spring between `p` and `q` with the shortest rest length, if any.
 fn spring_between<R: Real>(model: &Model<R>, p: u32, q: u32) -> Option<u32> {
-    let inc = model.incidence();
     let sp = &model.springs;
-    let p = p as usize;
-    inc.entries[inc.offsets[p] as usize..inc.offsets[p + 1] as usize]
-        .iter()
-        .filter_map(|&e| {
-            let s = (e >> 1) as usize;
-            let other = if e & 1 == 1 { sp.a[s] } else { sp.b[s] };
-            (other == q && sp.family[s] == crate::model::SpringFamily::Structural)
-                .then_some(s as u32)
-        })
+    super::springs_between(model, p, q)
+        .filter(|&s| sp.family[s] == crate::model::SpringFamily::Structural)
         .min_by(|&a, &b| {
-            sp.rest_length[a as usize]
-                .partial_cmp(&sp.rest_length[b as usize])
+            sp.rest_length[a]
+                .partial_cmp(&sp.rest_length[b])
                 .expect("rest lengths are finite")
                 .then(a.cmp(&b))
         })
+        .map(|s| s as u32)
 }
 
 #[cfg(test)]

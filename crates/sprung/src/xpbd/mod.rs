@@ -264,6 +264,20 @@ fn follow<R: Real>(
         .collect()
 }
 
+/// The springs joining particles `p` and `q`.
+fn springs_between<R: Real>(model: &Model<R>, p: u32, q: u32) -> impl Iterator<Item = usize> + '_ {
+    let inc = model.incidence();
+    let sp = &model.springs;
+    let p = p as usize;
+    inc.entries[inc.offsets[p] as usize..inc.offsets[p + 1] as usize]
+        .iter()
+        .filter_map(move |&e| {
+            let s = (e >> 1) as usize;
+            let other = if e & 1 == 1 { sp.a[s] } else { sp.b[s] };
+            (other == q).then_some(s)
+        })
+}
+
 /// ½·Σ C²/α over the constraints with α > 0, joules.
 fn constraint_potential<R: Real>(c: &Coloured<R>, x: &[Vec3<R>]) -> f64 {
     parallel::sum(c.len(), |i| {

@@ -187,16 +187,8 @@ impl<'a, R: Real> Geometry<'a, R> {
 
 /// The rest length of a spring between `p` and `q` (the shortest, if several).
 fn rest<R: Real>(model: &Model<R>, p: u32, q: u32) -> Option<f64> {
-    let inc = model.incidence();
-    let sp = &model.springs;
-    let p = p as usize;
-    inc.entries[inc.offsets[p] as usize..inc.offsets[p + 1] as usize]
-        .iter()
-        .filter_map(|&e| {
-            let s = (e >> 1) as usize;
-            let other = if e & 1 == 1 { sp.a[s] } else { sp.b[s] };
-            (other == q).then(|| sp.rest_length[s].as_f64())
-        })
+    super::springs_between(model, p, q)
+        .map(|s| model.springs.rest_length[s].as_f64())
         .reduce(f64::min)
 }
 

@@ -55,9 +55,15 @@ fn settings(
 
 /// The largest |L − ℓ|/ℓ over the springs.
 fn max_strain<R: Real>(w: &World<R>) -> f64 {
+    max_strain_of(w, |_| true)
+}
+
+/// The largest |L − ℓ|/ℓ over the springs of the families `keep` accepts.
+fn max_strain_of<R: Real>(w: &World<R>, keep: impl Fn(sprung::SpringFamily) -> bool) -> f64 {
     let sp = &w.model().springs;
     let x = w.positions();
     (0..sp.len())
+        .filter(|&s| keep(sp.family[s]))
         .map(|s| {
             let l = (x[sp.a[s] as usize] - x[sp.b[s] as usize])
                 .length()
@@ -389,22 +395,6 @@ fn bad_settings_name_what_is_wrong() {
     );
 }
 
-/// The largest |L − ℓ|/ℓ over the structural springs.
-fn max_structural_strain<R: Real>(w: &World<R>) -> f64 {
-    let sp = &w.model().springs;
-    let x = w.positions();
-    (0..sp.len())
-        .filter(|&s| sp.family[s] == sprung::SpringFamily::Structural)
-        .map(|s| {
-            let l = (x[sp.a[s] as usize] - x[sp.b[s] as usize])
-                .length()
-                .as_f64();
-            let r = sp.rest_length[s].as_f64();
-            ((l - r) / r).abs()
-        })
-        .fold(0.0, f64::max)
-}
-
 /// An inextensible 48 × 48 cloth with no pin and no gravity, spun about its normal at
 /// 5 rad/s (its corners at 1.7 m/s), at 60 Hz × 4 substeps × 1 iteration: the largest
 /// structural strain over half a second. With no pin there are no tethers: only the
@@ -448,7 +438,7 @@ fn spun_cloth(tethers: bool) -> f64 {
     let mut worst = 0.0f64;
     for _ in 0..30 {
         w.step().unwrap();
-        worst = worst.max(max_structural_strain(&w));
+        worst = worst.max(max_strain_of(&w, |f| f == sprung::SpringFamily::Structural));
     }
     worst
 }
