@@ -103,18 +103,30 @@ impl Client {
         }
     }
 
-    /// The next state frame, skipping other messages.
+    /// The next state frame, skipping other messages (panics after `WAIT` in all).
     pub async fn frame(&mut self) -> (Header, Vec<u8>) {
+        let end = tokio::time::Instant::now() + WAIT;
         loop {
+            assert!(
+                tokio::time::Instant::now() < end,
+                "no frame within {WAIT:?}"
+            );
             if let Received::Frame(h, b) = self.next().await {
                 return (h, b);
             }
         }
     }
 
-    /// The next text message of `type`, skipping frames and other messages.
+    /// The next text message of `type`, skipping frames and other messages (panics after
+    /// `WAIT` in all, so that a reply that never comes fails the test instead of waiting
+    /// forever while frames keep arriving).
     pub async fn text(&mut self, kind: &str) -> serde_json::Value {
+        let end = tokio::time::Instant::now() + WAIT;
         loop {
+            assert!(
+                tokio::time::Instant::now() < end,
+                "no {kind:?} message within {WAIT:?}"
+            );
             if let Received::Text(v) = self.next().await
                 && v["type"] == kind
             {
