@@ -91,7 +91,7 @@ if ! wait "$venv_pid"; then
     exit 1
 fi
 cat "$venv_log"
-# Built with the dev profile, which optimises the engine (opt-level 2; release: 3) and shares
+# Built with the dev profile, which optimises the engine (opt-level 1; release: 3) and shares
 # its artifacts with the tests just compiled (Cargo.toml): only the glue is compiled again.
 # A user's `pip install` builds the release profile (pyproject.toml).
 # (--no-build-isolation: the maturin just installed builds it; it must be on PATH.)

@@ -111,3 +111,53 @@ def test_ctrl_c_stops_a_local_sweep_and_returns_the_finished_rows():
     full = sprung.sweep(SCENES / "oscillator.toml", grid={"steps": [10, 20]}, as_frame=False)
     assert full.complete and full.finished == [0, 1]
     assert [r["energy_drift"] for r in full] == [r["energy_drift"] for r in rows[:2]]
+
+
+class _FakeRay:
+    """Stands in for Ray (so that this runs where Ray is not installed): tasks whose scene
+    runs at most 100 steps finish at the first wait, the others never do, and the third
+    wait is interrupted by Ctrl-C."""
+
+    def __init__(self):
+        self.waits, self.cancelled, self.results = 0, [], {}
+
+    def is_initialized(self):
+        return True
+
+    def remote(self, f):
+        ray = self
+
+        class Remote:
+            def remote(self, task):
+                ref = object()
+                ray.results[ref] = (f, task)
+                return ref
+
+        return Remote()
+
+    def wait(self, pending, num_returns, timeout):
+        self.waits += 1
+        if self.waits == 3:
+            raise KeyboardInterrupt
+        ready = [r for r in pending if self.results[r][1]["steps"] <= 100]
+        return ready, [r for r in pending if r not in ready]
+
+    def get(self, ref):
+        f, task = self.results[ref]
+        return f(task)
+
+    def cancel(self, ref, force=False):
+        self.cancelled.append((self.results[ref][1]["steps"], force))
+
+
+def test_ctrl_c_stops_a_ray_sweep_keeping_the_finished_rows(monkeypatch):
+    fake = _FakeRay()
+    monkeypatch.setitem(__import__("sys").modules, "ray", fake)
+    grid = {"steps": [10, 10**10, 20, 10**10]}
+    with pytest.warns(RuntimeWarning, match=r"sweep interrupted: 2 of 4 combinations finished"):
+        rows = sprung.sweep(SCENES / "oscillator.toml", grid=grid, backend="ray", as_frame=False)
+    assert [r["status"] for r in rows] == ["ok", "interrupted", "ok", "interrupted"]
+    assert not rows.complete and rows.finished == [0, 2]
+    assert fake.cancelled == [(10**10, True), (10**10, True)]
+    local = sprung.sweep(SCENES / "oscillator.toml", grid={"steps": [10, 20]}, as_frame=False)
+    assert [rows[0]["energy_drift"], rows[2]["energy_drift"]] == [r["energy_drift"] for r in local]

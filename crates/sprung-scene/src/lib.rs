@@ -259,6 +259,17 @@ use std::path::Path;
 pub mod lab;
 pub mod solve;
 
+// The scene-file tests (tests/scene/, by topic) are compiled into this crate's unit-test
+// binary, not as an integration test of their own: each binary that builds worlds compiles
+// the engine's generic code again. They name the crate `sprung_scene::`, as users do.
+#[cfg(test)]
+extern crate self as sprung_scene;
+#[cfg(test)]
+#[path = "../tests/scene/main.rs"]
+mod scene_tests;
+#[cfg(test)]
+use scene_tests::common;
+
 pub use analytic::Analytic;
 pub use bodies::PIN_SETS;
 pub use checkpoint::{Checkpoint, CheckpointError};

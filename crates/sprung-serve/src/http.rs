@@ -6,6 +6,7 @@ use std::sync::atomic::Ordering;
 use std::time::Duration;
 
 use axum::Router;
+use axum::body::Bytes;
 use axum::extract::State;
 use axum::extract::ws::{Message, WebSocket, WebSocketUpgrade};
 use axum::http::{StatusCode, Uri, header};
@@ -109,10 +110,20 @@ fn to_message(out: Out) -> Message {
 
 /// Sends the latest `scene` message and topology when they changed since `sent`.
 async fn catch_up(socket: &mut WebSocket, s: &Shared, sent: &mut u64) -> Result<(), End> {
-    let (scene, topo, version) = {
+    let latest = {
         let l = s.latest.lock().expect("latest lock");
         (l.scene.clone(), l.topology.clone(), l.version)
     };
+    send_latest(socket, s, sent, latest).await
+}
+
+/// Sends `scene` and `topo` unless `version` was already sent.
+async fn send_latest(
+    socket: &mut WebSocket,
+    s: &Shared,
+    sent: &mut u64,
+    (scene, topo, version): (Arc<String>, Bytes, u64),
+) -> Result<(), End> {
     if version == *sent {
         return Ok(());
     }
@@ -123,8 +134,16 @@ async fn catch_up(socket: &mut WebSocket, s: &Shared, sent: &mut u64) -> Result<
 
 async fn client(mut socket: WebSocket, s: Arc<Shared>) {
     s.stats.clients.fetch_add(1, Ordering::Relaxed);
-    let mut frames = s.out.subscribe();
-    let end = serve_client(&mut socket, &s, &mut frames).await;
+    // Subscribed under the lock the simulation publishes a scene under: what it publishes
+    // is either in this copy of the latest or among the frames received, never neither.
+    let (mut frames, latest) = {
+        let l = s.latest.lock().expect("latest lock");
+        (
+            s.out.subscribe(),
+            (l.scene.clone(), l.topology.clone(), l.version),
+        )
+    };
+    let end = serve_client(&mut socket, &s, &mut frames, latest).await;
     if matches!(end, End::Stalled) {
         s.stats.dropped.fetch_add(1, Ordering::Relaxed);
     }
@@ -135,11 +154,12 @@ async fn serve_client(
     socket: &mut WebSocket,
     s: &Arc<Shared>,
     frames: &mut broadcast::Receiver<Out>,
+    latest: (Arc<String>, Bytes, u64),
 ) -> End {
     let (reply_tx, mut replies) = mpsc::channel::<String>(16);
     let mut session = Session::default();
     let mut sent = 0;
-    if let Err(e) = catch_up(socket, s, &mut sent).await {
+    if let Err(e) = send_latest(socket, s, &mut sent, latest).await {
         return e;
     }
     loop {

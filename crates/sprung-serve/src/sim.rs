@@ -290,21 +290,22 @@ impl Sim {
             "paused": self.paused,
         })
         .to_string();
-        self.broadcast_text(scene.clone());
         self.send_topology(Some(Arc::new(scene)));
     }
 
+    /// Publishes a new topology (and `scene` message, when given): kept as the latest for
+    /// clients that connect later and broadcast to those connected, both under the lock
+    /// that a connecting client subscribes under, so each client gets it exactly once.
     fn send_topology(&mut self, scene: Option<Arc<String>>) {
         let topo = Bytes::from(self.live.topology(self.frame));
         self.springs_sent = self.live.springs();
-        {
-            let mut l = self.wiring.latest.lock().expect("latest lock");
-            if let Some(s) = scene {
-                l.scene = s;
-            }
-            l.topology = topo.clone();
-            l.version += 1;
+        let mut l = self.wiring.latest.lock().expect("latest lock");
+        if let Some(s) = scene {
+            l.scene = Arc::clone(&s);
+            let _ = self.wiring.out.send(Out::Text(s));
         }
+        l.topology = topo.clone();
+        l.version += 1;
         let _ = self.wiring.out.send(Out::Binary(topo));
     }
 

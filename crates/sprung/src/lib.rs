@@ -49,6 +49,18 @@ pub mod statics;
 pub mod world;
 pub mod xpbd;
 
+// The physics tests (tests/physics/, by topic) are compiled into this crate's unit-test
+// binary, not as an integration test of their own: the engine is generic over the
+// precision, and every binary that uses `World<f32>` and `World<f64>` compiles them again.
+// Inside the crate they see only what a user sees: they name it `sprung::`, as users do.
+#[cfg(test)]
+extern crate self as sprung;
+#[cfg(test)]
+#[path = "../tests/physics/main.rs"]
+mod physics_tests;
+#[cfg(test)]
+use physics_tests::common;
+
 pub use attach::{AttachTarget, Attachment};
 pub use builder::{
     BodyHandle, ClothDesc, Curl, HairDesc, LatticeDesc, MeshDesc, ModelBuilder, Particle, RopeDesc,

@@ -36,7 +36,7 @@ pub fn run(a: &ServeArgs) -> Result<ExitCode, String> {
         server.scene_name()
     );
     if !sprung_serve::has_viewer() {
-        println!(
+        eprintln!(
             "note: the viewer was not built into this binary; the page says how (npm ci && npm run build in web/)"
         );
     }

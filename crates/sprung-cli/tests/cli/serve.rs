@@ -29,13 +29,13 @@ fn serve_listens_serves_and_stops_on_sigterm() {
         .args(["serve", "scenes/cloth.toml", "--port", "0"])
         .current_dir(workspace())
         .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
+        .stderr(Stdio::null())
         .spawn()
         .expect("sprung runs");
+    // Kept open to the end: a closed stdout would end the server at its next line.
+    let mut stdout = BufReader::new(child.stdout.take().unwrap());
     let mut line = String::new();
-    BufReader::new(child.stdout.take().unwrap())
-        .read_line(&mut line)
-        .unwrap();
+    stdout.read_line(&mut line).unwrap();
     assert!(
         line.starts_with("sprung serve: http://127.0.0.1:"),
         "{line}"
@@ -85,6 +85,7 @@ fn serve_listens_serves_and_stops_on_sigterm() {
         std::thread::sleep(Duration::from_millis(20));
     };
     assert!(status.success(), "{status:?}");
+    drop(stdout);
 }
 
 #[test]

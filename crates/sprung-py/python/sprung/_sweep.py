@@ -1,8 +1,8 @@
 """``sprung.sweep``: run a scene for every combination of parameter values, on threads
 ("local": stepping releases the GIL) or on a Ray cluster ("ray", ``pip install sprung[ray]``).
 Both give the same rows: each run is deterministic and independent. Ctrl-C stops a local
-sweep within a step of each running combination and returns the rows so far, marked
-incomplete."""
+sweep within a step of each running combination (a Ray sweep cancels its unfinished tasks)
+and returns the rows so far, marked incomplete."""
 
 from __future__ import annotations
 
@@ -108,6 +108,40 @@ def _run_local(tasks: List[Dict[str, Any]], workers: Optional[int]) -> SweepRows
         pool.shutdown(wait=True)
     rows = [_row(t, None, "not run", "the sweep was interrupted before it started")
             if f.cancelled() else f.result() for t, f in zip(tasks, futures)]
+    return _finish(rows, interrupted)
+
+
+def _run_ray(tasks: List[Dict[str, Any]]) -> SweepRows:
+    """Every task as a Ray task; on Ctrl-C, cancels those not finished (their rows
+    "interrupted") and returns what finished."""
+    import ray
+
+    if not ray.is_initialized():
+        ray.init()
+    remote = ray.remote(_run_task)
+    refs = [remote.remote(t) for t in tasks]
+    done: Dict[Any, Dict[str, Any]] = {}
+    interrupted = False
+    try:
+        pending = list(refs)
+        while pending:
+            # A bounded wait, as for threads: Ctrl-C is seen between two waits.
+            ready, pending = ray.wait(pending, num_returns=len(pending), timeout=0.05)
+            for r in ready:
+                done[r] = ray.get(r)
+    except KeyboardInterrupt:
+        interrupted = True
+        # force: a task is most likely inside a run, in Rust, where nothing would see a
+        # KeyboardInterrupt raised in its worker; the worker process is ended instead.
+        for r in refs:
+            if r not in done:
+                ray.cancel(r, force=True)
+    rows = [done[r] if r in done else _row(t, None, "interrupted", "the sweep was interrupted")
+            for t, r in zip(tasks, refs)]
+    return _finish(rows, interrupted)
+
+
+def _finish(rows: List[Dict[str, Any]], interrupted: bool) -> SweepRows:
     out = SweepRows(rows)
     if interrupted and not out.complete:
         warnings.warn(f"sweep interrupted: {len(out.finished)} of {len(out)} combinations finished "
@@ -140,8 +174,8 @@ def sweep(scene: Union[Scene, str, "os.PathLike[str]"], grid: Mapping[str, Seque
     returns one row per combination, in grid order: the parameters, each metric, ``status``
     ("ok" or "unstable": its metrics are NaN) and ``error``.
 
-    Ctrl-C during a local sweep stops the running combinations between two steps and
-    returns at once with the rows so far: those not finished have status "interrupted" (or
+    Ctrl-C during a sweep stops the running combinations (local: between two steps; Ray:
+    the tasks are cancelled) and returns at once with the rows so far: those not finished have status "interrupted" (or
     "not run") and NaN metrics, and the table says ``complete`` False and which rows
     ``finished`` (attributes of the list, or ``df.attrs`` of a DataFrame).
 
@@ -181,13 +215,10 @@ def sweep(scene: Union[Scene, str, "os.PathLike[str]"], grid: Mapping[str, Seque
         rows = _run_local(tasks, workers)
     elif backend == "ray":
         try:
-            import ray
+            import ray  # noqa: F401
         except ImportError:
             raise ImportError("sweep(backend='ray') needs Ray: pip install 'sprung[ray]'") from None
-        if not ray.is_initialized():
-            ray.init()
-        remote = ray.remote(_run_task)
-        rows = ray.get([remote.remote(t) for t in tasks])
+        rows = _run_ray(tasks)
     else:
         raise ValueError(f"sweep: unknown backend '{backend}'; expected 'local' or 'ray'")
     return _table(rows, as_frame)

@@ -1,11 +1,11 @@
 //! The scene-file tests: every key, every error message, every shipped scene.
 //!
-//! One test binary for the crate (one link instead of one per file); each module is a
-//! topic.
+//! Compiled into the crate's unit-test binary (src/lib.rs says why); each module is a
+//! topic, and each uses only the public API.
 
 mod analytic;
 mod checkpoint;
-mod common;
+pub(crate) mod common;
 mod contact_keys;
 mod errors_references;
 mod errors_values;

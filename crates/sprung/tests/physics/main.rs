@@ -1,12 +1,12 @@
 //! The physics tests of sprung, by topic (physics.md sections cited in each).
 //!
-//! One test binary for the crate (one link instead of one per file); each module is a
-//! topic.
+//! Compiled into the crate's unit-test binary (src/lib.rs says why); each module is a
+//! topic, and each uses only the public API.
 
 mod bodies_plastic;
 mod bodies_soft;
 mod builders;
-mod common;
+pub(crate) mod common;
 mod contact_bounce;
 mod contact_particles;
 mod control;
