@@ -8,8 +8,15 @@ mod sim;
 mod timeline;
 
 use clap::{Parser, Subcommand};
+use sprung::Precision;
 use std::path::PathBuf;
 use std::process::ExitCode;
+
+/// Parses one option of a [`sprung::Choice`] on the command line (a clap value parser); the
+/// error lists the names allowed.
+pub fn choice<C: sprung::Choice + Send + Sync>(name: &str) -> Result<C, String> {
+    C::parse(name).map_err(|e| e.to_string())
+}
 
 /// A particle and mass-spring physics engine.
 #[derive(Parser)]
@@ -44,8 +51,8 @@ pub struct Overrides {
     #[arg(long)]
     pub record_every: Option<u64>,
     /// Precision: f32 or f64.
-    #[arg(long)]
-    pub precision: Option<String>,
+    #[arg(long, value_parser = choice::<Precision>)]
+    pub precision: Option<Precision>,
     /// Run even when the stability check finds ω·dt >= 2 for an explicit integrator.
     #[arg(long)]
     pub force: bool,

@@ -253,7 +253,7 @@ impl PyBatch {
                 "Batch: the worlds have different particle counts {counts:?}; use [w.x for w in batch.worlds]"
             )));
         }
-        let dtypes: Vec<Dtype> = parts.iter().map(|(i, _)| i.dtype()).collect();
+        let dtypes: Vec<Dtype> = parts.iter().map(|(i, _)| i.precision()).collect();
         let mut out32: Vec<f32> = Vec::new();
         let mut out64: Vec<f64> = Vec::new();
         for (inner, _) in parts {

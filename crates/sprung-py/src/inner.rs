@@ -27,66 +27,44 @@ impl PyReal for f64 {
     const DTYPE: &'static str = "float64";
 }
 
-/// The precision of a Python `World`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Dtype {
-    /// `World<f32>`.
-    F32,
-    /// `World<f64>`.
-    F64,
-}
+/// The precision of a Python `World`: the engine's [`sprung::Precision`], which NumPy names
+/// `float32` and `float64`.
+pub use sprung::Precision as Dtype;
 
-impl Dtype {
-    /// The dtype names accepted.
-    pub const NAMES: [&'static str; 2] = ["float32", "float64"];
+/// The dtype names accepted.
+pub const DTYPE_NAMES: [&str; 2] = ["float32", "float64"];
 
-    /// `float32`, `f32`, `float64`, `f64` (and NumPy's `float`/`double`).
-    pub fn parse(name: &str) -> PyResult<Self> {
-        match name {
-            "float32" | "f32" | "single" => Ok(Dtype::F32),
-            "float64" | "f64" | "double" | "float" => Ok(Dtype::F64),
-            _ => Err(pyo3::exceptions::PyValueError::new_err(format!(
-                "unknown dtype '{name}'; expected one of: float32, float64"
-            ))),
-        }
-    }
-
-    /// `float32` or `float64`.
-    pub fn name(self) -> &'static str {
-        match self {
-            Dtype::F32 => "float32",
-            Dtype::F64 => "float64",
-        }
+/// `float32`, `f32`, `float64`, `f64` (and NumPy's `single`, `double`, `float`).
+pub fn parse_dtype(name: &str) -> PyResult<Dtype> {
+    match name {
+        "float32" | "f32" | "single" => Ok(Dtype::F32),
+        "float64" | "f64" | "double" | "float" => Ok(Dtype::F64),
+        _ => Err(pyo3::exceptions::PyValueError::new_err(format!(
+            "unknown dtype '{name}'; expected one of: float32, float64"
+        ))),
     }
 }
 
-/// A built world in either precision.
-pub enum Inner {
-    /// Single precision.
-    F32(World<f32>),
-    /// Double precision.
-    F64(World<f64>),
+/// `float32` or `float64`.
+pub fn dtype_name(d: Dtype) -> &'static str {
+    match d {
+        Dtype::F32 => "float32",
+        Dtype::F64 => "float64",
+    }
 }
+
+/// A built world in either precision: the engine's [`sprung::AnyWorld`].
+pub type Inner = sprung::AnyWorld;
 
 /// Runs `$body` with `$w` bound to the `World<R>` inside an [`Inner`], for both precisions.
 #[macro_export]
 macro_rules! dispatch {
     ($inner:expr, $w:ident => $body:expr) => {
         match $inner {
-            $crate::inner::Inner::F32($w) => $body,
-            $crate::inner::Inner::F64($w) => $body,
+            sprung::AnyWorld::F32($w) => $body,
+            sprung::AnyWorld::F64($w) => $body,
         }
     };
-}
-
-impl Inner {
-    /// The precision.
-    pub fn dtype(&self) -> Dtype {
-        match self {
-            Inner::F32(_) => Dtype::F32,
-            Inner::F64(_) => Dtype::F64,
-        }
-    }
 }
 
 /// How often the stepping loop looks for Ctrl-C.

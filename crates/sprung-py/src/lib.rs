@@ -76,7 +76,7 @@ fn _sprung(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("LATTICE_FACES", sprung_scene::LATTICE_FACES.to_vec())?;
     m.add("DAMPING_MODELS", sprung::VelocityDamping::MODELS.to_vec())?;
     m.add("NBODY_METHODS", sprung::forces::NBodyMethod::NAMES.to_vec())?;
-    m.add("DTYPES", inner::Dtype::NAMES.to_vec())?;
+    m.add("DTYPES", inner::DTYPE_NAMES.to_vec())?;
     m.add("DEFAULT_RADIUS", sprung_scene::DEFAULT_RADIUS)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

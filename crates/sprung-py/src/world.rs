@@ -18,7 +18,7 @@ use sprung_scene::{Precision, Scene, SceneError};
 
 use crate::callback::CallbackState;
 use crate::errors::{self, ModelFrozenError};
-use crate::inner::{Dtype, Inner};
+use crate::inner::{Dtype, Inner, dtype_name, parse_dtype};
 use crate::live::Live;
 use crate::ops::{Op, apply};
 use crate::pending::{BodyInfo, Pending};
@@ -103,7 +103,7 @@ fn locate(
         }
     };
     let f32 = |s: &Scene| match dtype {
-        Some(d) => Dtype::parse(d).is_ok_and(|d| d == Dtype::F32),
+        Some(d) => parse_dtype(d).is_ok_and(|d| d == Dtype::F32),
         None => s.simulation.precision == Precision::F32,
     };
     let found = match original {
@@ -260,7 +260,7 @@ impl PyWorld {
         fix: &dyn Fn(SceneError) -> SceneError,
     ) -> PyResult<Self> {
         let dtype = match dtype {
-            Some(d) => Dtype::parse(d)?,
+            Some(d) => parse_dtype(d)?,
             None if scene.simulation.precision == Precision::F32 => Dtype::F32,
             None => Dtype::F64,
         };
@@ -312,7 +312,7 @@ impl PyWorld {
         p.damping = self::damping(damping, damping_model)?;
         p.energy_tracking = energy_tracking;
         Ok(Self {
-            dtype: Dtype::parse(dtype)?,
+            dtype: parse_dtype(dtype)?,
             stage: Stage::Building(Box::new(p)),
             bodies: Vec::new(),
             callbacks: Vec::new(),
@@ -369,7 +369,7 @@ impl PyWorld {
     /// "float32" or "float64".
     #[getter]
     fn dtype(&self) -> &'static str {
-        self.dtype.name()
+        dtype_name(self.dtype)
     }
 
     /// Number of particles.
@@ -495,7 +495,7 @@ impl PyWorld {
             self.n_springs(),
             self.get_integrator(),
             self.get_dt(),
-            self.dtype.name(),
+            dtype_name(self.dtype),
             if self.built() { "" } else { ", not built yet" }
         )
     }

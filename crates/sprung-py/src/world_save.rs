@@ -11,7 +11,7 @@ use sprung_scene::{Checkpoint, CheckpointError};
 
 use crate::dispatch;
 use crate::errors;
-use crate::inner::Dtype;
+use crate::inner::{Dtype, dtype_name};
 use crate::world::PyWorld;
 
 /// Keeps the scene's origin and text of a world loaded from a scene (for `save`).
@@ -93,7 +93,7 @@ impl PyWorld {
         let scene = ck
             .scene()
             .map_err(|e| PyValueError::new_err(format!("{path}: its scene: {e}")))?;
-        let mut fresh = PyWorld::from_scene(&scene, Some(dtype.name()))?;
+        let mut fresh = PyWorld::from_scene(&scene, Some(dtype_name(dtype)))?;
         fresh
             .restore_bytes(ck.snapshot.into_bytes())
             .map_err(|e| PyValueError::new_err(format!("{path}: {e}")))?;

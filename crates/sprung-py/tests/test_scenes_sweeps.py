@@ -139,7 +139,7 @@ class _FakeRay:
         self.waits += 1
         if self.waits == 3:
             raise KeyboardInterrupt
-        ready = [r for r in pending if self.results[r][1]["steps"] <= 100]
+        ready = [r for r in pending if self.results[r][1]["params"]["steps"] <= 100]
         return ready, [r for r in pending if r not in ready]
 
     def get(self, ref):
@@ -147,7 +147,7 @@ class _FakeRay:
         return f(task)
 
     def cancel(self, ref, force=False):
-        self.cancelled.append((self.results[ref][1]["steps"], force))
+        self.cancelled.append((self.results[ref][1]["params"]["steps"], force))
 
 
 def test_ctrl_c_stops_a_ray_sweep_keeping_the_finished_rows(monkeypatch):

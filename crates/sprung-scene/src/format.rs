@@ -12,28 +12,9 @@ use sprung::{
 
 use crate::spans::Loc;
 
-/// Floating-point precision the scene asks to be run in.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Precision {
-    /// `f32`: games, pictures.
-    F32,
-    /// `f64`: studies, comparisons with closed forms.
-    F64,
-}
-
-impl Precision {
-    /// The names used in scene files.
-    pub const NAMES: [&'static str; 2] = ["f32", "f64"];
-
-    /// `"f32"` or `"f64"`.
-    #[must_use]
-    pub fn name(self) -> &'static str {
-        match self {
-            Precision::F32 => "f32",
-            Precision::F64 => "f64",
-        }
-    }
-}
+/// Floating-point precision the scene asks to be run in: the engine's ([`sprung::Choice`]
+/// gives its names, "f32" and "f64").
+pub use sprung::Precision;
 
 /// The `[simulation]` table.
 #[derive(Clone, Debug, PartialEq)]

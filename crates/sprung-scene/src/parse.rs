@@ -214,17 +214,13 @@ fn steps_for(duration: f64, dt: f64) -> Option<u64> {
 fn simulation(t: &Table, locs: &mut Locs) -> Res<Simulation> {
     t.check_keys(&SIM_KEYS)?;
     locs.simulation = t.loc();
-    let names = IntegratorKind::names();
     // `solver` is another name for `integrator` (XPBD is a solver more than an integrator).
     let item = match (t.opt("integrator"), t.opt("solver")) {
         (Some(_), Some(s)) => return Err(s.err("give either integrator or solver, not both")),
         (Some(i), None) | (None, Some(i)) => i,
         (None, None) => t.req("integrator")?,
     };
-    let integrator = {
-        let name = item.one_of("integrator", &names)?;
-        IntegratorKind::from_name(name).map_err(|e| item.err(e.to_string()))?
-    };
+    let integrator = item.choice::<IntegratorKind>()?;
     let xpbd = crate::xpbd::settings(t, integrator)?;
     let dt_item = t.req("dt")?;
     let dt = dt_item.positive()?;
@@ -250,13 +246,7 @@ fn simulation(t: &Table, locs: &mut Locs) -> Res<Simulation> {
         }
     };
     let record_every = t.or("record_every", 1, |i| i.count(1))? as u64;
-    let precision = t.or("precision", Precision::F64, |i| {
-        Ok(if i.one_of("precision", &Precision::NAMES)? == "f32" {
-            Precision::F32
-        } else {
-            Precision::F64
-        })
-    })?;
+    let precision = t.or("precision", Precision::F64, Item::choice::<Precision>)?;
     let damping = match t.opt("damping") {
         None => VelocityDamping::None,
         Some(d) => {

@@ -162,6 +162,11 @@ impl<'a> Item<'a> {
             )))
         }
     }
+    /// One of the options of `C`, by name ([`sprung::Choice`]).
+    pub fn choice<C: sprung::Choice>(&self) -> Res<C> {
+        let name = self.one_of(C::WHAT, &C::names())?;
+        C::parse(name).map_err(|e| self.err(e.to_string()))
+    }
     /// A boolean.
     pub fn bool(&self) -> Res<bool> {
         match self.value.get_ref() {

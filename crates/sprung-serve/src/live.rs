@@ -12,24 +12,9 @@ use sprung_scene::{ForceSpec, Precision, Scene};
 
 use crate::protocol::{Header, KIND_TOPOLOGY, put_f32s, put_u32s};
 
-/// A world in the precision the viewer asked for.
-pub enum AnyWorld {
-    /// Single precision.
-    F32(World<f32>),
-    /// Double precision.
-    F64(World<f64>),
-}
-
-/// Runs `$body` with `$w` bound to the world of either precision.
-macro_rules! with_world {
-    ($world:expr, $w:ident => $body:expr) => {
-        match $world {
-            $crate::live::AnyWorld::F32($w) => $body,
-            $crate::live::AnyWorld::F64($w) => $body,
-        }
-    };
-}
-pub(crate) use with_world;
+/// The world, in the precision the viewer asked for.
+pub use sprung::AnyWorld;
+pub(crate) use sprung::with_world;
 
 /// What the viewer may change without editing the scene file.
 #[derive(Clone, Copy, Debug, PartialEq)]

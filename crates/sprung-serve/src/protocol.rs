@@ -23,7 +23,7 @@
 //! particle radii (f32 × n) and one byte per particle: 1 if pinned.
 
 use serde_json::Value;
-use sprung::IntegratorKind;
+use sprung::{Choice, IntegratorKind};
 use sprung_scene::Precision;
 
 /// `SPRF` as a little-endian u32.
@@ -339,15 +339,8 @@ fn settings(f: &Fields<'_>) -> Result<Command, String> {
         }
     }
     if f.obj.contains_key("precision") {
-        s.precision = Some(match f.string("precision")?.as_str() {
-            "f32" => Precision::F32,
-            "f64" => Precision::F64,
-            other => {
-                return Err(format!(
-                    "settings: unknown precision '{other}'; expected one of: f32, f64"
-                ));
-            }
-        });
+        s.precision =
+            Some(Precision::parse(&f.string("precision")?).map_err(|e| format!("settings: {e}"))?);
     }
     if let Some(v) = f.obj.get("wind") {
         s.wind = Some(

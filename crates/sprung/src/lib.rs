@@ -26,6 +26,7 @@
 
 pub mod attach;
 pub mod builder;
+pub mod choice;
 pub mod collide;
 pub mod control;
 pub mod damping;
@@ -66,6 +67,7 @@ pub use builder::{
     BodyHandle, ClothDesc, Curl, HairDesc, LatticeDesc, MeshDesc, ModelBuilder, Particle, RopeDesc,
     Scalp,
 };
+pub use choice::Choice;
 pub use collide::{Collider, Material, ParticleCollisions, Shape};
 pub use control::{Control, Discontinuity, ScheduledEvent};
 pub use damping::VelocityDamping;
@@ -83,5 +85,5 @@ pub use snapshot::Snapshot;
 pub use stability::{StabilityReport, StabilityVerdict, stiffest_spring};
 pub use state::{State, VelocityLayout};
 pub use statics::{StaticMethod, StaticResult, StaticSettings};
-pub use world::{DEFAULT_DT, StepSettings, World};
+pub use world::{AnyWorld, DEFAULT_DT, StepSettings, World};
 pub use xpbd::{Xpbd, XpbdSettings};

@@ -4,6 +4,7 @@
 //! `f32` and `DVec3` (24 bytes) for `f64`, both `repr(C)` and `Pod`, so a particle array maps
 //! without copying onto a NumPy `(N, 3)` array or a WebGL buffer.
 
+use crate::choice::Choice;
 use std::fmt::{Debug, Display};
 use std::iter::Sum;
 use std::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
@@ -43,6 +44,26 @@ pub enum Precision {
     F32,
     /// `f64`: 8-byte scalars, 24-byte vectors.
     F64,
+}
+
+impl Precision {
+    /// `"f32"` or `"f64"` ([`Choice::name`]).
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        Choice::name(self)
+    }
+}
+
+impl Choice for Precision {
+    const WHAT: &'static str = "precision";
+    const ALL: &'static [Self] = &[Precision::F32, Precision::F64];
+
+    fn name(self) -> &'static str {
+        match self {
+            Precision::F32 => "f32",
+            Precision::F64 => "f64",
+        }
+    }
 }
 
 /// The vector operations the engine needs, implemented by glam's `Vec3` and `DVec3`.

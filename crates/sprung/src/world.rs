@@ -66,6 +66,7 @@ macro_rules! system {
 
 // After the macro, which they use.
 mod access;
+mod any;
 mod energy;
 mod events;
 mod post;
@@ -74,6 +75,7 @@ mod settings;
 mod snapshot;
 mod statics;
 
+pub use any::AnyWorld;
 use energy::EnergyAccount;
 pub use settings::{DEFAULT_DT, StepSettings};
 

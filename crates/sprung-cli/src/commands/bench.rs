@@ -48,8 +48,8 @@ pub struct BenchArgs {
     #[arg(long, default_value_t = 1000)]
     pub steps: u64,
     /// Precision: f32 or f64.
-    #[arg(long, default_value = "f32")]
-    pub precision: String,
+    #[arg(long, default_value = "f32", value_parser = crate::choice::<sprung::Precision>)]
+    pub precision: sprung::Precision,
     /// Integrator.
     #[arg(long, default_value = "symplectic_euler")]
     pub integrator: String,
@@ -166,10 +166,9 @@ pub fn run(args: &BenchArgs, quiet: bool) -> Result<ExitCode, String> {
         if !quiet && !args.json {
             eprintln!("bench: cloth {n}×{n}, {} steps…", args.steps);
         }
-        let row = match args.precision.as_str() {
-            "f32" => cloth_run::<f32>(args, n, kind)?,
-            "f64" => cloth_run::<f64>(args, n, kind)?,
-            p => return Err(format!("--precision must be f32 or f64, got {p:?}")),
+        let row = match args.precision {
+            sprung::Precision::F32 => cloth_run::<f32>(args, n, kind)?,
+            sprung::Precision::F64 => cloth_run::<f64>(args, n, kind)?,
         };
         rows.push(row);
     }
@@ -275,7 +274,7 @@ fn cloth_run<R: Real>(
         ns_per_particle_step: sec * 1e9 / particles as f64,
         sag_m: sag,
         threads: rayon::current_num_threads(),
-        precision: args.precision.clone(),
+        precision: args.precision.name().to_string(),
         integrator: kind.name().to_string(),
         fused,
         energy: settings.energy_tracking,

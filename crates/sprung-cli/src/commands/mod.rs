@@ -55,10 +55,7 @@ pub struct Outcome {
 
 impl Outcome {
     pub fn precision_name(&self) -> &'static str {
-        match self.precision {
-            Precision::F32 => "f32",
-            Precision::F64 => "f64",
-        }
+        self.precision.name()
     }
     pub fn summary(&self) -> Summary {
         Summary::new(
@@ -135,16 +132,7 @@ pub fn resolve(scene: &Scene, o: &Overrides) -> Result<Resolved, String> {
     if record_every == 0 {
         return Err("--record-every must be at least 1".into());
     }
-    let precision = match o.precision.as_deref() {
-        None => sim.precision,
-        Some("f32") => Precision::F32,
-        Some("f64") => Precision::F64,
-        Some(p) => {
-            return Err(format!(
-                "--precision: unknown precision '{p}'; expected one of: f32, f64"
-            ));
-        }
-    };
+    let precision = o.precision.unwrap_or(sim.precision);
     let energy_tracking = match o.energy.as_deref() {
         None => sim.energy_tracking,
         Some(e) => on_off("--energy", e)?,

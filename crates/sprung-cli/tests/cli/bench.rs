@@ -152,7 +152,7 @@ fn bad_options_are_named() {
     );
     assert!(
         err(&["bench", "cloth", "--precision", "f16"])
-            .contains("--precision must be f32 or f64, got \"f16\"")
+            .contains("invalid value 'f16' for '--precision <PRECISION>': unknown precision 'f16'; expected one of: f32, f64")
     );
     assert!(err(&["bench", "rope"]).contains("unknown benchmark scene \"rope\""));
     assert!(err(&["bench", "cloth", "--steps", "1"]).contains("--steps must be at least 2"));

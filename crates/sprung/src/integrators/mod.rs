@@ -29,7 +29,8 @@ pub use system::{Finite, FusedStep, System};
 pub use velocity_verlet::VelocityVerlet;
 pub use verlet::Verlet;
 
-use crate::error::{Error, Result};
+use crate::choice::Choice;
+use crate::error::Result;
 use crate::parallel;
 use crate::real::{Real, Vec3, Vector3};
 use crate::snapshot::{SnapshotReader, SnapshotWriter};
@@ -62,6 +63,26 @@ pub enum IntegratorKind {
     ReversibleLeapfrog,
 }
 
+impl Choice for IntegratorKind {
+    const WHAT: &'static str = "integrator";
+    const ALL: &'static [Self] = &IntegratorKind::ALL;
+
+    fn name(self) -> &'static str {
+        match self {
+            IntegratorKind::Euler => "euler",
+            IntegratorKind::SymplecticEuler => "symplectic_euler",
+            IntegratorKind::Leapfrog => "leapfrog",
+            IntegratorKind::VelocityVerlet => "velocity_verlet",
+            IntegratorKind::Verlet => "verlet",
+            IntegratorKind::Rk4 => "rk4",
+            IntegratorKind::Boris => "boris",
+            IntegratorKind::ImplicitEuler => "implicit_euler",
+            IntegratorKind::Xpbd => "xpbd",
+            IntegratorKind::ReversibleLeapfrog => "reversible_leapfrog",
+        }
+    }
+}
+
 impl IntegratorKind {
     /// Every integrator, in the order of physics.md §2.
     pub const ALL: [IntegratorKind; 10] = [
@@ -77,39 +98,21 @@ impl IntegratorKind {
         IntegratorKind::ReversibleLeapfrog,
     ];
 
-    /// The name used in scene files and on the command line.
+    /// The name used in scene files and on the command line ([`Choice::name`]).
     #[must_use]
     pub fn name(self) -> &'static str {
-        match self {
-            IntegratorKind::Euler => "euler",
-            IntegratorKind::SymplecticEuler => "symplectic_euler",
-            IntegratorKind::Leapfrog => "leapfrog",
-            IntegratorKind::VelocityVerlet => "velocity_verlet",
-            IntegratorKind::Verlet => "verlet",
-            IntegratorKind::Rk4 => "rk4",
-            IntegratorKind::Boris => "boris",
-            IntegratorKind::ImplicitEuler => "implicit_euler",
-            IntegratorKind::Xpbd => "xpbd",
-            IntegratorKind::ReversibleLeapfrog => "reversible_leapfrog",
-        }
+        Choice::name(self)
     }
 
     /// All names.
     #[must_use]
     pub fn names() -> Vec<&'static str> {
-        Self::ALL.iter().map(|k| k.name()).collect()
+        <Self as Choice>::names()
     }
 
     /// The integrator called `name`, or an error listing the allowed names.
     pub fn from_name(name: &str) -> Result<Self> {
-        Self::ALL
-            .into_iter()
-            .find(|k| k.name() == name)
-            .ok_or_else(|| Error::UnknownName {
-                kind: "integrator",
-                name: name.to_string(),
-                allowed: Self::names(),
-            })
+        Self::parse(name)
     }
 
     /// Order of the global error.

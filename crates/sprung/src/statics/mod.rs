@@ -23,6 +23,7 @@ mod damped;
 mod newton;
 mod pcg;
 
+use crate::choice::Choice;
 use std::time::Instant;
 
 use glam::DVec3;
@@ -40,30 +41,28 @@ pub enum StaticMethod {
     Newton,
 }
 
-impl StaticMethod {
-    /// The names, as the command line and Python take them.
-    pub const NAMES: [&'static str; 2] = ["damped", "newton"];
+impl Choice for StaticMethod {
+    const WHAT: &'static str = "static method";
+    const ALL: &'static [Self] = &[StaticMethod::Damped, StaticMethod::Newton];
 
-    /// The method's name.
-    #[must_use]
-    pub fn name(self) -> &'static str {
+    fn name(self) -> &'static str {
         match self {
             StaticMethod::Damped => "damped",
             StaticMethod::Newton => "newton",
         }
     }
+}
 
-    /// The method called `name`.
+impl StaticMethod {
+    /// The method's name ([`Choice::name`]).
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        Choice::name(self)
+    }
+
+    /// The method called `name` ([`Choice::parse`]).
     pub fn from_name(name: &str) -> Result<Self> {
-        match name {
-            "damped" => Ok(StaticMethod::Damped),
-            "newton" => Ok(StaticMethod::Newton),
-            _ => Err(Error::UnknownName {
-                kind: "static method",
-                name: name.to_string(),
-                allowed: Self::NAMES.to_vec(),
-            }),
-        }
+        Self::parse(name)
     }
 
     /// The default cap: iterations for Newton, steps for damping.

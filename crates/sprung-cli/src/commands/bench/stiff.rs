@@ -73,10 +73,9 @@ pub(super) fn run(args: &BenchArgs, quiet: bool) -> Result<ExitCode, String> {
         if !quiet && !args.json {
             eprintln!("bench: stiff cloth {n}×{n}, {frames} frames…");
         }
-        let row = match args.precision.as_str() {
-            "f32" => cloth_run::<f32>(args, n, &settings, frames)?,
-            "f64" => cloth_run::<f64>(args, n, &settings, frames)?,
-            p => return Err(format!("--precision must be f32 or f64, got {p:?}")),
+        let row = match args.precision {
+            sprung::Precision::F32 => cloth_run::<f32>(args, n, &settings, frames)?,
+            sprung::Precision::F64 => cloth_run::<f64>(args, n, &settings, frames)?,
         };
         rows.push(row);
     }
@@ -97,7 +96,7 @@ pub(super) fn run(args: &BenchArgs, quiet: bool) -> Result<ExitCode, String> {
             if tethers { "on" } else { "off" },
             rayon::current_num_threads(),
             frames,
-            args.precision
+            args.precision.name()
         )
         .map_err(w)?;
         writeln!(
@@ -181,7 +180,7 @@ fn cloth_run<R: Real>(
         iterations: settings.iterations,
         tethers: settings.tethers,
         threads: rayon::current_num_threads(),
-        precision: args.precision.clone(),
+        precision: args.precision.name().to_string(),
         frames,
         ms_per_frame: sec * 1e3 / frames as f64,
         max_strain,
