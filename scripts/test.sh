@@ -77,8 +77,11 @@ browser_log=$(mktemp)
 node web/tests/viewer.mjs target/debug/sprung >"$browser_log" 2>&1 &
 browser_pid=$!
 
-step "rustdoc builds without warnings"
-RUSTDOCFLAGS="-D warnings" cargo doc --workspace --lib --no-deps --locked --quiet
+# The docs, in the background of the Python package (rustdoc is mostly one thread).
+step "rustdoc builds without warnings (in the background)"
+doc_log=$(mktemp)
+RUSTDOCFLAGS="-D warnings" cargo doc --workspace --lib --no-deps --locked --quiet >"$doc_log" 2>&1 &
+doc_pid=$!
 
 # The Python package (crates/sprung-py; its Rust unit tests and lints ran above with the
 # workspace): built (once, in release) and installed into .venv with the README's command,
@@ -98,6 +101,15 @@ cat "$venv_log"
 MATURIN_PEP517_ARGS="--profile dev" PATH="$PWD/.venv/bin:$PATH" .venv/bin/python -m pip install --quiet \
     --disable-pip-version-check --no-build-isolation --no-deps --force-reinstall ./crates/sprung-py
 .venv/bin/python -m pytest -q -p no:cacheprovider crates/sprung-py/tests
+
+step "rustdoc (started above)"
+doc_status=0
+wait "$doc_pid" || doc_status=$?
+cat "$doc_log"
+if [ "$doc_status" -ne 0 ]; then
+    echo "error: rustdoc failed (above)" >&2
+    exit 1
+fi
 
 step "the viewer in a browser (web/tests/viewer.mjs; screenshot in web/tests/out/)"
 browser_status=0
