@@ -77,14 +77,9 @@ browser_log=$(mktemp)
 node web/tests/viewer.mjs target/debug/sprung >"$browser_log" 2>&1 &
 browser_pid=$!
 
-# The docs, in the background of the Python package (rustdoc is mostly one thread).
-step "rustdoc builds without warnings (in the background)"
-doc_log=$(mktemp)
-RUSTDOCFLAGS="-D warnings" cargo doc --workspace --lib --no-deps --locked --quiet >"$doc_log" 2>&1 &
-doc_pid=$!
 
 # The Python package (crates/sprung-py; its Rust unit tests and lints ran above with the
-# workspace): built (once, in release) and installed into .venv with the README's command,
+# workspace): built once (the dev profile, below) and installed into .venv with the README's command,
 # then its pytest suite. pytest exits non-zero on a failure and also when it collects no
 # test (5), so either stops this script.
 step "Python package: build crates/sprung-py into .venv, run pytest"
@@ -100,9 +95,14 @@ cat "$venv_log"
 # (--no-build-isolation: the maturin just installed builds it; it must be on PATH.)
 MATURIN_PEP517_ARGS="--profile dev" PATH="$PWD/.venv/bin:$PATH" .venv/bin/python -m pip install --quiet \
     --disable-pip-version-check --no-build-isolation --no-deps --force-reinstall ./crates/sprung-py
+# The docs, in the background of pytest (after the build above: cargo runs one build at a
+# time in target/).
+doc_log=$(mktemp)
+RUSTDOCFLAGS="-D warnings" cargo doc --workspace --lib --no-deps --locked --quiet >"$doc_log" 2>&1 &
+doc_pid=$!
 .venv/bin/python -m pytest -q -p no:cacheprovider crates/sprung-py/tests
 
-step "rustdoc (started above)"
+step "rustdoc builds without warnings (started with pytest)"
 doc_status=0
 wait "$doc_pid" || doc_status=$?
 cat "$doc_log"
