@@ -68,8 +68,9 @@ if ! wait "$web_pid"; then
 fi
 cat "$web_log"
 
+# The dev profile, as the Python package below: one build of the libraries for both.
 step "cargo test (all crates; the benches' crate is type-checked above)"
-cargo test --workspace --exclude sprung-bench --locked
+cargo test --profile dev --workspace --exclude sprung-bench --locked
 
 # The viewer in a browser (web/tests/viewer.mjs) against the binary just tested, which
 # embeds the page; in the background while the docs and the Python package build.
