@@ -2,8 +2,8 @@
 
 use sprung::{ClothDesc, RopeDesc, SpringParams};
 
-use crate::parse::{DEFAULT_RADIUS, MAX_PARTICLES};
 use crate::reader::{Item, Res, Table};
+use crate::values::{DEFAULT_RADIUS, MAX_PARTICLES};
 
 const ROPE_KEYS: [&str; 15] = [
     "name",

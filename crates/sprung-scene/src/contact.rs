@@ -4,10 +4,10 @@
 use sprung::{AttachTarget, Collider, Material, ParticleCollisions, Shape};
 
 use crate::control::{BodyInfo, target};
-use crate::format::Target;
-use crate::parse::particle_index;
+use crate::format::{AttachSpec, Contact};
 use crate::reader::{Item, Res, Table};
 use crate::spans::{Loc, SceneError};
+use crate::values::particle_index;
 
 /// Collider types.
 pub const COLLIDER_TYPES: [&str; 4] = ["plane", "sphere", "box", "capsule"];
@@ -22,94 +22,6 @@ const COLLISION_KEYS: [&str; 5] = [
     "friction",
     "iterations",
 ];
-
-/// One `[[attachments]]` entry, for each of its particles.
-#[derive(Clone, Debug, PartialEq)]
-pub struct AttachSpec {
-    /// Which particles.
-    pub target: Target,
-    /// Point, particle or path (the same for every particle of the target).
-    pub what: AttachTarget,
-    /// Release time, seconds.
-    pub release: Option<f64>,
-}
-
-/// Colliders, particle collisions and attachments of a scene.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Contact {
-    /// `[[colliders]]`, in file order.
-    pub colliders: Vec<Collider>,
-    /// `[collisions]` when `particles = true`.
-    pub collisions: Option<ParticleCollisions>,
-    /// `[[attachments]]`, in file order.
-    pub attachments: Vec<AttachSpec>,
-    pub(crate) collider_locs: Vec<Loc>,
-    pub(crate) collisions_loc: Loc,
-    pub(crate) attachment_locs: Vec<Loc>,
-}
-
-impl Contact {
-    /// Particles that point and path attachments make kinematic (w = 0), each once; a
-    /// particle that is also pinned otherwise is counted twice by `Scene::pinned_count`.
-    #[must_use]
-    pub fn kinematic_count(&self) -> usize {
-        let mut p: Vec<u32> = self
-            .attachments
-            .iter()
-            .filter(|a| !matches!(a.what, AttachTarget::Particle { .. }))
-            .flat_map(|a| a.target.particles.iter().copied())
-            .collect();
-        p.sort_unstable();
-        p.dedup();
-        p.len()
-    }
-
-    /// Lines for `sprung check`: colliders, particle collisions, attachments.
-    #[must_use]
-    pub fn describe(&self) -> Vec<String> {
-        let mut out = Vec::new();
-        if !self.colliders.is_empty() {
-            let list: Vec<String> = self
-                .colliders
-                .iter()
-                .map(|c| {
-                    let m = &c.material;
-                    let moving = if c.is_moving() { ", moving" } else { "" };
-                    format!(
-                        "{} '{}' (e = {}, μ = {}/{}{moving})",
-                        c.shape.type_name(),
-                        c.name,
-                        m.restitution,
-                        m.static_friction,
-                        m.dynamic_friction
-                    )
-                })
-                .collect();
-            out.push(format!("colliders: {}", list.join("; ")));
-        }
-        if let Some(c) = &self.collisions {
-            out.push(format!(
-                "particle collisions: on (spatial hash), thickness {} m, e = {}, μ = {}, {} iterations",
-                c.thickness, c.material.restitution, c.material.static_friction, c.iterations
-            ));
-        }
-        for a in &self.attachments {
-            let kind = match a.what {
-                AttachTarget::Point(_) => "pinned at a point",
-                AttachTarget::Particle { .. } => "joined to a particle",
-                AttachTarget::Path(_) => "moved along a path",
-            };
-            let release = a
-                .release
-                .map_or(String::new(), |t| format!(", released at t = {t} s"));
-            out.push(format!(
-                "attachment: {} {kind}{release}",
-                a.target.description
-            ));
-        }
-        out
-    }
-}
 
 /// `[[t, dx, dy, dz], ...]`, times strictly increasing.
 pub(crate) fn keyframes(i: &Item) -> Res<Vec<(f64, [f64; 3])>> {
@@ -158,7 +70,7 @@ fn material(t: &Table) -> Res<Material> {
 }
 
 fn shape_err(i: &Item, e: sprung::Error) -> SceneError {
-    i.err(crate::parse::core_message(&e))
+    i.err(crate::values::core_message(&e))
 }
 
 fn collider(t: &Table, k: usize) -> Res<Collider> {

@@ -4,8 +4,8 @@
 use sprung::Discontinuity;
 
 use crate::format::{ControlSpec, EventSpec, ForceSpec, Target};
-use crate::parse::particle_index;
 use crate::reader::{Item, Res, Table};
+use crate::values::{EARTH_G, particle_index};
 
 /// A rope or cloth as far as targets need it: its name and global particle range.
 #[derive(Clone, Debug)]
@@ -23,8 +23,6 @@ pub const FORCE_TYPES: [&str; 9] = [
 ];
 /// Event types.
 pub const EVENT_TYPES: [&str; 3] = ["impulse", "teleport", "explosion"];
-/// Earth's gravity, the default `g`.
-pub const EARTH_G: [f64; 3] = [0.0, -9.81, 0.0];
 
 /// The `type` of a force or event table, before its other keys are checked.
 fn kind<'a>(t: &Table<'a>, what: &str, allowed: &[&str]) -> Res<&'a str> {

@@ -7,7 +7,8 @@
 use std::path::PathBuf;
 
 use sprung::{
-    ClothDesc, Discontinuity, IntegratorKind, Particle, RopeDesc, SpringParams, VelocityDamping,
+    AttachTarget, ClothDesc, Collider, Discontinuity, IntegratorKind, Particle, ParticleCollisions,
+    RopeDesc, SpringParams, VelocityDamping,
 };
 
 use crate::spans::Loc;
@@ -184,9 +185,9 @@ pub struct Scene {
     /// The `compliance` of body families (xpbd.rs), in file order.
     pub compliance: Vec<crate::xpbd::ComplianceSpec>,
     /// `[[colliders]]`, `[collisions]`, `[[attachments]]` (contact.rs).
-    pub contact: crate::contact::Contact,
+    pub contact: Contact,
     /// `[[rigid_clusters]]` (rigid.rs).
-    pub rigid_clusters: crate::rigid::RigidClusters,
+    pub rigid_clusters: RigidClusters,
     pub(crate) origin: String,
     pub(crate) locs: Locs,
 }
@@ -281,4 +282,111 @@ impl Scene {
             + self.soft.pinned_count()
             + self.contact.kinematic_count()
     }
+}
+
+// The sections' tables (their readers: contact.rs, rigid.rs).
+
+/// One `[[attachments]]` entry, for each of its particles.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AttachSpec {
+    /// Which particles.
+    pub target: Target,
+    /// Point, particle or path (the same for every particle of the target).
+    pub what: AttachTarget,
+    /// Release time, seconds.
+    pub release: Option<f64>,
+}
+
+/// Colliders, particle collisions and attachments of a scene.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Contact {
+    /// `[[colliders]]`, in file order.
+    pub colliders: Vec<Collider>,
+    /// `[collisions]` when `particles = true`.
+    pub collisions: Option<ParticleCollisions>,
+    /// `[[attachments]]`, in file order.
+    pub attachments: Vec<AttachSpec>,
+    pub(crate) collider_locs: Vec<Loc>,
+    pub(crate) collisions_loc: Loc,
+    pub(crate) attachment_locs: Vec<Loc>,
+}
+
+impl Contact {
+    /// Particles that point and path attachments make kinematic (w = 0), each once; a
+    /// particle that is also pinned otherwise is counted twice by `Scene::pinned_count`.
+    #[must_use]
+    pub fn kinematic_count(&self) -> usize {
+        let mut p: Vec<u32> = self
+            .attachments
+            .iter()
+            .filter(|a| !matches!(a.what, AttachTarget::Particle { .. }))
+            .flat_map(|a| a.target.particles.iter().copied())
+            .collect();
+        p.sort_unstable();
+        p.dedup();
+        p.len()
+    }
+
+    /// Lines for `sprung check`: colliders, particle collisions, attachments.
+    #[must_use]
+    pub fn describe(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        if !self.colliders.is_empty() {
+            let list: Vec<String> = self
+                .colliders
+                .iter()
+                .map(|c| {
+                    let m = &c.material;
+                    let moving = if c.is_moving() { ", moving" } else { "" };
+                    format!(
+                        "{} '{}' (e = {}, μ = {}/{}{moving})",
+                        c.shape.type_name(),
+                        c.name,
+                        m.restitution,
+                        m.static_friction,
+                        m.dynamic_friction
+                    )
+                })
+                .collect();
+            out.push(format!("colliders: {}", list.join("; ")));
+        }
+        if let Some(c) = &self.collisions {
+            out.push(format!(
+                "particle collisions: on (spatial hash), thickness {} m, e = {}, μ = {}, {} iterations",
+                c.thickness, c.material.restitution, c.material.static_friction, c.iterations
+            ));
+        }
+        for a in &self.attachments {
+            let kind = match a.what {
+                AttachTarget::Point(_) => "pinned at a point",
+                AttachTarget::Particle { .. } => "joined to a particle",
+                AttachTarget::Path(_) => "moved along a path",
+            };
+            let release = a
+                .release
+                .map_or(String::new(), |t| format!(", released at t = {t} s"));
+            out.push(format!(
+                "attachment: {} {kind}{release}",
+                a.target.description
+            ));
+        }
+        out
+    }
+}
+
+/// One `[[rigid_clusters]]` entry.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RigidClusterSpec {
+    /// Its particles.
+    pub target: Target,
+    /// Stiffness in (0, 1].
+    pub stiffness: f64,
+}
+
+/// The `[[rigid_clusters]]` of a scene, in file order, with where each is.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RigidClusters {
+    /// The clusters.
+    pub clusters: Vec<RigidClusterSpec>,
+    pub(crate) locs: Vec<Loc>,
 }

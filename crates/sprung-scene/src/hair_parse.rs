@@ -3,10 +3,9 @@
 
 use sprung::{Curl, HairDesc, Scalp, SpringFamily};
 
-use crate::parse::{DEFAULT_RADIUS, MAX_PARTICLES};
 use crate::reader::{Item, Res, Table};
 use crate::soft::{HairSpec, LimitSpec, families};
-use crate::soft_parse::{count, name};
+use crate::values::{DEFAULT_RADIUS, MAX_PARTICLES, count, name};
 
 const HAIR_KEYS: [&str; 14] = [
     "name",

@@ -252,6 +252,7 @@ mod soft_parse;
 mod spans;
 mod summary;
 mod tet;
+mod values;
 mod xpbd;
 
 use std::path::Path;
@@ -273,18 +274,19 @@ use scene_tests::common;
 pub use analytic::Analytic;
 pub use bodies::PIN_SETS;
 pub use checkpoint::{Checkpoint, CheckpointError};
-pub use contact::{ATTACHMENT_TYPES, AttachSpec, COLLIDER_TYPES, Contact};
-pub use control::{EARTH_G, EVENT_TYPES, FORCE_TYPES};
+pub use contact::{ATTACHMENT_TYPES, COLLIDER_TYPES};
+pub use control::{EVENT_TYPES, FORCE_TYPES};
 pub use format::{
-    ControlSpec, EventSpec, ForceSpec, Precision, Scene, Simulation, SpringSpec, Target,
+    AttachSpec, Contact, ControlSpec, EventSpec, ForceSpec, Precision, RigidClusterSpec,
+    RigidClusters, Scene, Simulation, SpringSpec, Target,
 };
-pub use parse::{DEFAULT_RADIUS, ENERGY_NAMES, MAX_PARTICLES, MAX_STEPS};
-pub use rigid::{RigidClusterSpec, RigidClusters};
+pub use parse::ENERGY_NAMES;
 pub use soft::{
     FAMILY_KEYS, HairSpec, LATTICE_FACES, LimitSpec, PressureSpec, SOFT_BODY_TYPES, SoftBodies,
     SoftBodySpec,
 };
 pub use spans::{SceneError, line_col};
+pub use values::{DEFAULT_RADIUS, EARTH_G, MAX_PARTICLES, MAX_STEPS};
 pub use xpbd::{ComplianceSpec, MAX_SUBSTEPS};
 
 /// The demo scene, embedded so that `sprung demo` needs no file.

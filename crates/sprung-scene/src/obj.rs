@@ -46,10 +46,10 @@ pub(crate) fn read(item: &Item, dir: Option<&Path>) -> Res<Mesh> {
             "the mesh {shown} has no faces (an OBJ surface needs 'v x y z' and 'f a b c' lines)"
         )));
     }
-    if vertices.len() > crate::parse::MAX_PARTICLES {
+    if vertices.len() > crate::values::MAX_PARTICLES {
         return Err(item.err(format!(
             "the mesh {shown} has more than {} vertices",
-            crate::parse::MAX_PARTICLES
+            crate::values::MAX_PARTICLES
         )));
     }
     Ok((vertices, triangles))

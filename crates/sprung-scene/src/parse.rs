@@ -11,13 +11,7 @@ use crate::control::{BodyInfo, parse_event, parse_force};
 use crate::format::{Locs, Precision, Scene, Simulation, SpringSpec};
 use crate::reader::{Item, Res, Table};
 use crate::spans::{SceneError, Source, line_col};
-
-/// The most particles a scene may make (a guard against a typo allocating gigabytes).
-pub const MAX_PARTICLES: usize = 2_000_000;
-/// The most steps a run may have.
-pub const MAX_STEPS: u64 = 1_000_000_000_000;
-/// Default particle radius, metres.
-pub const DEFAULT_RADIUS: f64 = 0.01;
+use crate::values::{DEFAULT_RADIUS, MAX_PARTICLES, MAX_STEPS, core_message, particle_index};
 
 const TOP_KEYS: [&str; 14] = [
     "name",
@@ -291,14 +285,6 @@ fn linear_too_strong(damping: VelocityDamping, dt: f64) -> VelocityDamping {
     }
 }
 
-/// The message of an engine error, without its "what" prefix when the key already says it.
-pub(crate) fn core_message(e: &sprung::Error) -> String {
-    match e {
-        sprung::Error::InvalidParameter { message, .. } => message.clone(),
-        other => other.to_string(),
-    }
-}
-
 fn particle(t: &Table) -> Res<Particle> {
     t.check_keys(&PARTICLE_KEYS)?;
     Ok(Particle {
@@ -308,20 +294,6 @@ fn particle(t: &Table) -> Res<Particle> {
         radius: t.or("radius", DEFAULT_RADIUS, Item::non_negative)?,
         pinned: t.or("pinned", false, Item::bool)?,
     })
-}
-
-/// A particle index that must be below `count`.
-pub(crate) fn particle_index(i: &Item, count: usize) -> Res<usize> {
-    let p = i.count(0)?;
-    if p < count {
-        return Ok(p);
-    }
-    let has = match count {
-        0 => "the scene has no particles".to_string(),
-        1 => "the scene has 1 particle (0)".to_string(),
-        n => format!("the scene has {n} particles (0..={})", n - 1),
-    };
-    Err(i.err(format!("particle {p} does not exist; {has}")))
 }
 
 fn spring(t: &Table, count: usize) -> Res<SpringSpec> {

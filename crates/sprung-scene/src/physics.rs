@@ -7,9 +7,9 @@ use sprung::forces::{
 };
 use sprung::{Explosion, Real};
 
-use crate::control::EARTH_G;
 use crate::format::ForceSpec;
 use crate::reader::{Item, Res, Table};
+use crate::values::EARTH_G;
 
 /// `type` plus the other allowed keys.
 fn keys<'k>(extra: &[&'k str]) -> Vec<&'k str> {

@@ -11,28 +11,11 @@
 use sprung::{Real, World};
 
 use crate::control::{BodyInfo, target};
-use crate::format::{Scene, Target};
+use crate::format::{RigidClusterSpec, RigidClusters, Scene};
 use crate::reader::{Res, Table};
-use crate::spans::{Loc, SceneError};
+use crate::spans::SceneError;
 
 const KEYS: [&str; 4] = ["particles", "body", "indices", "stiffness"];
-
-/// One `[[rigid_clusters]]` entry.
-#[derive(Clone, Debug, PartialEq)]
-pub struct RigidClusterSpec {
-    /// Its particles.
-    pub target: Target,
-    /// Stiffness in (0, 1].
-    pub stiffness: f64,
-}
-
-/// The `[[rigid_clusters]]` of a scene, in file order, with where each is.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct RigidClusters {
-    /// The clusters.
-    pub clusters: Vec<RigidClusterSpec>,
-    pub(crate) locs: Vec<Loc>,
-}
 
 /// Parses every `[[rigid_clusters]]` table (after every body).
 pub(crate) fn parse(root: &Table, count: usize, bodies: &[BodyInfo]) -> Res<RigidClusters> {

@@ -6,12 +6,12 @@ use std::path::Path;
 use sprung::forces::Ambient;
 use sprung::{BodyHandle, LatticeDesc, MeshDesc, ModelBuilder, SpringFamily};
 
-use crate::parse::{DEFAULT_RADIUS, MAX_PARTICLES};
 use crate::reader::{Item, Res, Table};
 use crate::soft::{
     LATTICE_FACES, PressureSpec, SOFT_BODY_TYPES, SoftBodies, SoftBodySpec, families,
 };
 use crate::spans::Loc;
+use crate::values::{DEFAULT_RADIUS, MAX_PARTICLES, name};
 
 const LATTICE_KEYS: [&str; 14] = [
     "type",
@@ -46,25 +46,6 @@ const MESH_KEYS: [&str; 15] = [
     "pressure",
     "pins",
 ];
-
-pub(crate) fn name(t: &Table, default: String) -> Res<String> {
-    t.or("name", default, |i| {
-        let s = i.str()?;
-        if s.trim().is_empty() {
-            Err(i.err("a body name must not be empty"))
-        } else {
-            Ok(s.to_string())
-        }
-    })
-}
-
-pub(crate) fn count(i: &Item, min: usize) -> Res<usize> {
-    let n = i.count(min)?;
-    if n > MAX_PARTICLES {
-        return Err(i.err(format!("must be at most {MAX_PARTICLES}, found {n}")));
-    }
-    Ok(n)
-}
 
 fn pressure(i: &Item) -> Res<PressureSpec> {
     let t = i.table()?;

@@ -49,11 +49,11 @@ pub(crate) fn read(item: &Item, dir: Option<&Path>) -> Res<TetMesh> {
         parse_node(&nt).map_err(|m| item.err(format!("{}: {m}", node.display())))?;
     let tets = parse_ele(&et, vertices.len(), base)
         .map_err(|m| item.err(format!("{}: {m}", ele.display())))?;
-    if vertices.len() > crate::parse::MAX_PARTICLES {
+    if vertices.len() > crate::values::MAX_PARTICLES {
         return Err(item.err(format!(
             "the mesh {} has more than {} vertices",
             node.display(),
-            crate::parse::MAX_PARTICLES
+            crate::values::MAX_PARTICLES
         )));
     }
     Ok((vertices, tets))

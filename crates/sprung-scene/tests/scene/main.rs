@@ -12,6 +12,7 @@ mod errors_values;
 mod evaluations;
 mod fuzz;
 mod lab;
+mod module_order;
 mod physics_keys;
 mod physics_scenes;
 mod scenes;
