@@ -10,6 +10,16 @@ cd "$(dirname "$0")/.."
 
 started=$SECONDS
 step() { printf '\n==> %s   (%ds so far)\n' "$*" $((SECONDS - started)); }
+# Waits for a background step (pid, log, what a failure means): prints its log, stops on failure.
+finish() {
+    local status=0
+    wait "$1" || status=$?
+    cat "$2"
+    if [ "$status" -ne 0 ]; then
+        echo "error: $3 (above)" >&2
+        exit 1
+    fi
+}
 
 # A one-off build (CI, a fresh clone) gains nothing from incremental compilation and pays
 # for writing its caches.
@@ -104,21 +114,9 @@ doc_pid=$!
 .venv/bin/python -m pytest -q -p no:cacheprovider crates/sprung-py/tests
 
 step "rustdoc builds without warnings (started with pytest)"
-doc_status=0
-wait "$doc_pid" || doc_status=$?
-cat "$doc_log"
-if [ "$doc_status" -ne 0 ]; then
-    echo "error: rustdoc failed (above)" >&2
-    exit 1
-fi
+finish "$doc_pid" "$doc_log" "rustdoc failed"
 
 step "the viewer in a browser (web/tests/viewer.mjs; screenshot in web/tests/out/)"
-browser_status=0
-wait "$browser_pid" || browser_status=$?
-cat "$browser_log"
-if [ "$browser_status" -ne 0 ]; then
-    echo "error: the browser test failed (above)" >&2
-    exit 1
-fi
+finish "$browser_pid" "$browser_log" "the browser test failed"
 
 printf '\n==> all tests passed in %ds\n' $((SECONDS - started))

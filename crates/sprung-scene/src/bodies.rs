@@ -3,7 +3,7 @@
 use sprung::{ClothDesc, RopeDesc, SpringParams};
 
 use crate::reader::{Item, Res, Table};
-use crate::values::{DEFAULT_RADIUS, MAX_PARTICLES};
+use crate::values::{DEFAULT_RADIUS, MAX_PARTICLES, name};
 
 const ROPE_KEYS: [&str; 15] = [
     "name",
@@ -52,18 +52,6 @@ fn spring_params(i: &Item) -> Res<SpringParams> {
     ))
 }
 
-/// A body name: a non-empty string.
-fn body_name(t: &Table, default: String) -> Res<String> {
-    t.or("name", default, |i| {
-        let s = i.str()?;
-        if s.trim().is_empty() {
-            Err(i.err("a body name must not be empty"))
-        } else {
-            Ok(s.to_string())
-        }
-    })
-}
-
 /// A whole count >= min and small enough to allocate.
 fn size(i: &Item, min: usize) -> Res<usize> {
     let n = i.count(min)?;
@@ -75,7 +63,7 @@ fn size(i: &Item, min: usize) -> Res<usize> {
 
 pub(crate) fn rope(t: &Table, k: usize) -> Res<RopeDesc> {
     t.check_keys(&ROPE_KEYS)?;
-    let name = body_name(t, format!("rope{k}"))?;
+    let name = name(t, format!("rope{k}"))?;
     let start = t.get("start", Item::vec3)?;
     let end = t.get("end", |i| {
         let e = i.vec3()?;
@@ -126,7 +114,7 @@ fn norm(a: [f64; 3]) -> f64 {
 
 pub(crate) fn cloth(t: &Table, k: usize) -> Res<ClothDesc> {
     t.check_keys(&CLOTH_KEYS)?;
-    let name = body_name(t, format!("cloth{k}"))?;
+    let name = name(t, format!("cloth{k}"))?;
     let origin = t.get("origin", Item::vec3)?;
     let (u, v) = match (t.opt("plane"), t.has("u") || t.has("v")) {
         (Some(p), true) => return Err(p.err("give either plane or both u and v, not both")),
