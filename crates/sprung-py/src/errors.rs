@@ -155,8 +155,9 @@ pub fn step(e: StepError, world: Option<usize>) -> PyErr {
                 None => "a NaN arose".to_string(),
             };
             let mut text = format!(
-                "simulation became unstable at step {step} (t = {t} s): {what} (in a stage after \
-                 the integration: {detail}); reduce dt or stiffness (an explicit step needs ω·dt < 2)"
+                "simulation became unstable at step {step} (t = {} s): {what} (in a stage after \
+                 the integration: {detail}); reduce dt or stiffness (an explicit step needs ω·dt < 2)",
+                sprung::error::seconds(t)
             );
             if let Some(i) = world {
                 text = format!("world {i}: {text}");

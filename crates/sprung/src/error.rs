@@ -41,7 +41,8 @@ pub enum Error {
     },
     /// The simulation produced a non-finite value.
     #[error(
-        "simulation became unstable at step {step} (t = {t} s): particle {particle} has a non-finite {quantity}; reduce dt or stiffness (an explicit step needs ω·dt < 2)"
+        "simulation became unstable at step {step} (t = {} s): particle {particle} has a non-finite {quantity}; reduce dt or stiffness (an explicit step needs ω·dt < 2)",
+        seconds(*t)
     )]
     Unstable {
         /// The step at which it was detected.
@@ -56,7 +57,10 @@ pub enum Error {
     /// The simulation diverged although every value is still finite: the energy grew far
     /// beyond its start with nothing putting energy in, or a particle went far beyond the
     /// scene's bounds.
-    #[error("simulation ran away at step {step} (t = {t} s): particle {particle}: {cause}")]
+    #[error(
+        "simulation ran away at step {step} (t = {} s): particle {particle}: {cause}",
+        seconds(*t)
+    )]
     Runaway {
         /// The step at which it was detected.
         step: u64,
@@ -112,5 +116,39 @@ pub(crate) fn finite3(what: impl Into<String>, v: [f64; 3]) -> Result<()> {
         Ok(())
     } else {
         Err(Error::invalid(what, format!("must be finite, got {v:?}")))
+    }
+}
+
+/// A simulated time for messages: rounded to 10 significant digits, so that the sum of many
+/// steps reads as the time it stands for (0.104, not 0.10400000000000001).
+#[must_use]
+pub fn seconds(t: f64) -> f64 {
+    format!("{t:.9e}").parse().unwrap_or(t)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Error, seconds};
+
+    #[test]
+    fn times_in_messages_read_as_the_time_they_stand_for() {
+        let t = (0..26).fold(0.0_f64, |t, _| t + 0.004);
+        assert_ne!(t, 0.104);
+        assert_eq!(seconds(t), 0.104);
+        assert_eq!(seconds(2.6e-11), 2.6e-11);
+        assert_eq!(seconds(1234.5678901234), 1234.56789);
+        assert!(seconds(f64::NAN).is_nan());
+        assert_eq!(seconds(f64::INFINITY), f64::INFINITY);
+        let e = Error::Unstable {
+            step: 26,
+            t,
+            particle: 1,
+            quantity: "velocity",
+        };
+        assert!(
+            e.to_string()
+                .starts_with("simulation became unstable at step 26 (t = 0.104 s): particle 1"),
+            "{e}"
+        );
     }
 }

@@ -98,7 +98,7 @@ impl Summary {
                         "interrupted by {} at step {} (t = {} s); the frames recorded so far are written",
                         crate::interrupt::name(s),
                         rec.steps,
-                        rec.t.last().copied().unwrap_or(0.0)
+                        sprung::error::seconds(rec.t.last().copied().unwrap_or(0.0))
                     )
                 })
             }),

@@ -107,7 +107,7 @@ pub fn execute_in<R: Real>(
         if stopped {
             eprintln!(
                 "checkpoint at t = {} s: go on with `sprung run --resume {}`",
-                w.time(),
+                sprung::error::seconds(w.time()),
                 c.file.display()
             );
         }
