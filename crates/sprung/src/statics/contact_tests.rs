@@ -8,25 +8,9 @@ use glam::DVec3;
 use super::*;
 use crate::builder::{LatticeDesc, ModelBuilder, Particle};
 use crate::collide::{Collider, Material, Shape};
-use crate::forces::Gravity;
-use crate::integrators::IntegratorKind;
 use crate::model::SpringParams;
 
-const G: f64 = 9.81;
-
-fn world(b: ModelBuilder) -> World<f64> {
-    let (model, state) = b.finalize::<f64>().unwrap();
-    let mut w = World::new(model, state, IntegratorKind::SymplecticEuler, 1e-3).unwrap();
-    w.add_force(Box::new(Gravity::earth()));
-    w
-}
-
-fn settings(tolerance: f64) -> StaticSettings {
-    StaticSettings {
-        tolerance,
-        max_iterations: None,
-    }
-}
+use super::tests::{G, settings, world};
 
 fn both(make: impl Fn() -> World<f64>, tol: f64) -> (StaticResult, StaticResult) {
     let mut wn = make();

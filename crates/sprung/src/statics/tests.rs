@@ -7,16 +7,18 @@ use crate::forces::Gravity;
 use crate::integrators::IntegratorKind;
 use crate::model::SpringParams;
 
-const G: f64 = 9.81;
+pub(super) const G: f64 = 9.81;
 
-fn world(b: ModelBuilder) -> World<f64> {
+/// A world of `b` under Earth's gravity.
+pub(super) fn world(b: ModelBuilder) -> World<f64> {
     let (model, state) = b.finalize::<f64>().unwrap();
     let mut w = World::new(model, state, IntegratorKind::SymplecticEuler, 1e-3).unwrap();
     w.add_force(Box::new(Gravity::earth()));
     w
 }
 
-fn settings(tolerance: f64) -> StaticSettings {
+/// Settings with `tolerance` and the default cap.
+pub(super) fn settings(tolerance: f64) -> StaticSettings {
     StaticSettings {
         tolerance,
         max_iterations: None,
