@@ -235,9 +235,11 @@ def configs(engines: list[str], cfg: dict) -> list[dict]:
     for e in engines:
         if e == "sprung":
             for r in cfg.get("sprung", {}).get("runs", []):
+                chains = str(r.get("chains", "off"))
+                label = f"xpbd, tethers {r['tethers']}" + (", chains on" if chains == "on" else "")
                 out.append({"engine": "sprung", "substeps": int(r["substeps"]),
                             "iterations": int(r["iterations"]), "threads": int(r["threads"]),
-                            "tethers": str(r["tethers"]), "solver": f"xpbd, tethers {r['tethers']}"})
+                            "tethers": str(r["tethers"]), "chains": chains, "solver": label})
         elif e == "jolt":
             j = cfg.get("jolt", {})
             for b in j.get("builds", []):
@@ -310,7 +312,8 @@ class Sprung:
 
     def command(self, c: dict, n: int, frames: int, precision: str) -> list[str]:
         return [str(self.path), "bench", "stiff-cloth", "--n", str(n), "--substeps", str(c["substeps"]),
-                "--iterations", str(c["iterations"]), "--tethers", c["tethers"], "--frames", str(frames),
+                "--iterations", str(c["iterations"]), "--tethers", c["tethers"], "--chains", c.get("chains", "off"),
+                "--frames", str(frames),
                 "--precision", precision, "--threads", str(c["threads"]), "--json"]
 
     def run(self, c: dict, n: int, frames: int, precision: str, timeout: float) -> dict:
@@ -347,7 +350,7 @@ class Sprung:
             if str(r.get(k)) != str(base[k]):
                 notes.append(f"{k} {r.get(k)} asked {base[k]}")
         solver = str(r.get("solver") or "xpbd")
-        r["solver"] = solver if "tether" in solver else f"{solver}, tethers {c['tethers']}"
+        r["solver"] = solver if "tether" in solver else c["solver"]
         mx, mean = num(r.get("max_strain")), num(r.get("mean_strain"))
         status = str(r.get("status") or OK)
         if status == OK and (mx is None or mean is None):

@@ -31,6 +31,8 @@ pub struct XpbdSpec {
     pub iterations: u32,
     /// Long-range attachments to the pins.
     pub tethers: bool,
+    /// Chains (cloth rows and columns, ropes, strands) solved directly.
+    pub chains: bool,
     /// Compliance α (m/N) of the families named; the others use 1/k.
     pub compliance: Vec<(SpringFamily, f64)>,
 }
@@ -55,6 +57,7 @@ impl XpbdSpec {
             substeps: self.substeps,
             iterations: self.iterations,
             tethers: self.tethers,
+            chains: self.chains,
             compliance,
         })
     }
@@ -116,21 +119,25 @@ fn compliances(d: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<(SpringFamily, f64
 impl PyWorld {
     /// Runs the world with the XPBD solver: `substeps` substeps per step, `iterations`
     /// projections per substep, `tethers` (long-range constraints: to the pins and along
-    /// cloth rows and ropes) on or off, and `compliance`, a dict {family: α in m/N}
+    /// cloth rows and ropes) on or off, `chains` (the structural springs along cloth rows
+    /// and columns, ropes and strands solved chain by chain, directly) on or off, and
+    /// `compliance`, a dict {family: α in m/N}
     /// ("structural", "shear", "bending", "custom"; 0 is inextensible) for the families
     /// named (the others use α = 1/k).
-    #[pyo3(signature = (substeps=1, iterations=1, tethers=false, compliance=None))]
+    #[pyo3(signature = (substeps=1, iterations=1, tethers=false, compliance=None, chains=false))]
     fn set_xpbd(
         &mut self,
         substeps: i64,
         iterations: i64,
         tethers: bool,
         compliance: Option<&Bound<'_, PyDict>>,
+        chains: bool,
     ) -> PyResult<()> {
         let spec = XpbdSpec {
             substeps: count("substeps", substeps)?,
             iterations: count("iterations", iterations)?,
             tethers,
+            chains,
             compliance: compliances(compliance)?,
         };
         // Before the build the op is kept and the integrator set here; after it, the

@@ -44,6 +44,17 @@ def test_a_compliance_zero_rope_at_60_hz_keeps_its_length(dtype):
     assert worst_strain(loose) > 1e-3
 
 
+@pytest.mark.parametrize("dtype", ["float64", "float32"])
+def test_chains_keep_the_rope_at_its_length_with_two_substeps(dtype):
+    # The rope solved as one chain: its weight reaches the pin within each substep.
+    w = rope(dtype)
+    w.set_xpbd(substeps=2, chains=True, compliance={"structural": 0.0})
+    assert worst_strain(w) < 1e-3
+    loose = rope(dtype)
+    loose.set_xpbd(substeps=2, compliance={"structural": 0.0})
+    assert worst_strain(loose) > 1e-2
+
+
 def test_a_swinging_compliance_zero_rope_stays_within_half_a_percent():
     w = rope()
     w.set_xpbd(substeps=20, tethers=True, compliance={"structural": 0.0})

@@ -32,6 +32,10 @@
 //! tethers = false                        # xpbd only: long-range constraints: each free particle
 //!                                        # at most its rest distance from the pins, and cloth rows,
 //!                                        # ropes no longer than at rest (default false)
+//! chains = false                         # xpbd only: the structural springs along cloth rows
+//!                                        # and columns, ropes and strands solved chain by chain,
+//!                                        # directly (default false; pair with tethers = true
+//!                                        # for a cloth hung from its corners)
 //!
 //! [[particles]]                          # any number; global indices 0, 1, ... in file order
 //! x = [0.0, 1.0, 0.0]                    # metres

@@ -29,7 +29,7 @@ const TOP_KEYS: [&str; 14] = [
     "attachments",
     "rigid_clusters",
 ];
-const SIM_KEYS: [&str; 12] = [
+const SIM_KEYS: [&str; 13] = [
     "integrator",
     "dt",
     "duration",
@@ -41,6 +41,7 @@ const SIM_KEYS: [&str; 12] = [
     "substeps",
     "iterations",
     "tethers",
+    "chains",
     "energy",
 ];
 /// The values of `[simulation] energy`.

@@ -8,7 +8,7 @@ use sprung::{IntegratorKind, Model, Real, SpringFamily, XpbdSettings};
 use crate::reader::{Item, Res, Table};
 
 /// The `[simulation]` keys of the XPBD solver.
-pub(crate) const SIM_KEYS: [&str; 3] = ["substeps", "iterations", "tethers"];
+pub(crate) const SIM_KEYS: [&str; 4] = ["substeps", "iterations", "tethers", "chains"];
 
 /// Most substeps or iterations a scene may ask for.
 pub const MAX_SUBSTEPS: usize = 10_000;
@@ -24,7 +24,7 @@ pub struct ComplianceSpec {
     pub compliance: f64,
 }
 
-/// `substeps`, `iterations`, `tethers` of `[simulation]` (errors when given for another
+/// `substeps`, `iterations`, `tethers`, `chains` of `[simulation]` (errors when given for another
 /// integrator).
 pub(crate) fn settings(t: &Table, integrator: IntegratorKind) -> Res<XpbdSettings> {
     if integrator != IntegratorKind::Xpbd
@@ -46,6 +46,7 @@ pub(crate) fn settings(t: &Table, integrator: IntegratorKind) -> Res<XpbdSetting
         substeps: t.or("substeps", 1, bounded)?,
         iterations: t.or("iterations", 1, bounded)?,
         tethers: t.or("tethers", false, Item::bool)?,
+        chains: t.or("chains", false, Item::bool)?,
         compliance: Vec::new(),
     })
 }
@@ -133,6 +134,7 @@ steps = 60
 substeps = 8
 iterations = 2
 tethers = true
+chains = true
 
 [[ropes]]
 start = [0, 0, 0]
@@ -157,7 +159,10 @@ pin = ["start"]
             (8, 2)
         );
         assert!(scene.simulation.xpbd.tethers);
+        assert!(scene.simulation.xpbd.chains);
         let w = scene.build::<f64>().unwrap();
+        // The rope's four neighbour springs are one chain.
+        assert_eq!(w.xpbd_chain_constraints(), 4);
         let model = w.model();
         let s = super::for_model(&scene.simulation.xpbd, &scene.compliance, &[], model);
         // 4 neighbour springs at 0, then 3 bending ones at 0.5.

@@ -14,7 +14,7 @@ use crate::real::{Precision, Real, Vec3, Vector3};
 
 /// The layout of the bytes [`World::snapshot`](crate::World::snapshot) writes; a snapshot of
 /// another layout is refused.
-pub const SNAPSHOT_LAYOUT: u32 = 2;
+pub const SNAPSHOT_LAYOUT: u32 = 3;
 
 /// A world's state at one step, as bytes (see the module documentation).
 #[derive(Clone, Debug, PartialEq, Eq)]

@@ -352,6 +352,16 @@ impl<R: Real> World<R> {
         Ok(())
     }
 
+    /// How many springs the XPBD solver solves chain by chain, directly
+    /// ([`XpbdSettings::chains`](crate::xpbd::XpbdSettings::chains)); 0 under another
+    /// integrator or with chains off.
+    #[must_use]
+    pub fn xpbd_chain_constraints(&self) -> usize {
+        self.integrator
+            .constraints()
+            .map_or(0, |c| c.chain_constraints())
+    }
+
     /// Reverses time: flips the whole-step velocities and rebuilds the integrator's state
     /// from them (physics.md §2: re-stagger leapfrog, rebuild verlet's p_old).
     pub fn reverse(&mut self) {

@@ -38,6 +38,9 @@ pub struct BenchArgs {
     /// stiff-cloth: long-range attachments to the pins, `on` or `off`.
     #[arg(long)]
     pub tethers: Option<String>,
+    /// stiff-cloth: the rows and columns solved chain by chain, directly, `on` or `off`.
+    #[arg(long)]
+    pub chains: Option<String>,
     /// stiff-cloth: frames of 1/60 s (the first is timed with the rest).
     #[arg(long)]
     pub frames: Option<u64>,
@@ -146,6 +149,7 @@ pub fn run(args: &BenchArgs, quiet: bool) -> Result<ExitCode, String> {
         ("--substeps", args.substeps.is_some()),
         ("--iterations", args.iterations.is_some()),
         ("--tethers", args.tethers.is_some()),
+        ("--chains", args.chains.is_some()),
         ("--frames", args.frames.is_some()),
     ];
     if let Some((flag, _)) = given.iter().find(|g| g.1) {

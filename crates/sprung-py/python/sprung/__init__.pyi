@@ -189,10 +189,12 @@ class World:
     def add_explosion(self, *, centre: Vec3, time: float, speed: float, strength: float, **keys: Any) -> None: ...
     def set_damping(self, drag: Optional[float], model: str = "exact") -> None: ...
     def set_xpbd(self, substeps: int = 1, iterations: int = 1, tethers: bool = False,
-                 compliance: Optional[Dict[str, float]] = None) -> None:
+                 compliance: Optional[Dict[str, float]] = None, chains: bool = False) -> None:
         """Runs the world with the XPBD solver: substeps per step, projections per substep,
-        long-range attachments to the pins, and a compliance (m/N; 0 inextensible) per spring
-        family ("structural", "shear", "bending", "custom"); families not named use 1/k."""
+        long-range attachments to the pins, a compliance (m/N; 0 inextensible) per spring
+        family ("structural", "shear", "bending", "custom"; families not named use 1/k), and
+        chains: the structural springs along cloth rows and columns, ropes and strands solved
+        chain by chain, directly, which keeps them at their length with few substeps."""
     # stepping and state
     def step(self, steps: int = 1, *, stop: Optional[StopToken] = None) -> None: ...
     def snapshot(self) -> bytes: ...

@@ -314,6 +314,10 @@ pub trait SpringConstraints<R: Real> {
     fn take_dissipated(&mut self) -> f64;
     /// Turns the bookkeeping of removed energy on or off.
     fn set_energy_tracking(&mut self, on: bool);
+    /// How many constraints are solved chain by chain, directly (0 when none are).
+    fn chain_constraints(&self) -> usize {
+        0
+    }
 }
 
 /// `x[i] += v[i]·h` for every particle (a drift when `v` is a velocity).

@@ -36,49 +36,55 @@ pub(crate) struct Limits<R: Real> {
 }
 
 /// One chain: the particles in order and the springs between consecutive ones.
-struct Chain {
-    particles: Vec<u32>,
-    springs: Vec<u32>,
+pub(super) struct Chain {
+    pub(super) particles: Vec<u32>,
+    pub(super) springs: Vec<u32>,
+}
+
+/// The chains of structural springs of `model`'s bodies: cloth rows, ropes and hair strands
+/// (`[0]`), and cloth columns (`[1]`). The chains of one entry share no particle.
+pub(super) fn chains<R: Real>(model: &Model<R>) -> [Vec<Chain>; 2] {
+    let mut chains: [Vec<Chain>; 2] = [Vec::new(), Vec::new()];
+    let spring = |p: u32, q: u32| spring_between(model, p, q);
+    for body in &model.bodies {
+        let first = body.particles.start as u32;
+        match body.kind {
+            BodyKind::Cloth { width, height } => {
+                let (w, h) = (width as u32, height as u32);
+                for j in 0..h {
+                    let row: Vec<u32> = (0..w).map(|i| first + j * w + i).collect();
+                    split(&row, &spring, &mut chains[0]);
+                }
+                for i in 0..w {
+                    let col: Vec<u32> = (0..h).map(|j| first + j * w + i).collect();
+                    split(&col, &spring, &mut chains[1]);
+                }
+            }
+            BodyKind::Rope => {
+                let all: Vec<u32> = body.particles.clone().map(|p| p as u32).collect();
+                split(&all, &spring, &mut chains[0]);
+            }
+            BodyKind::Hair {
+                strands,
+                per_strand,
+            } => {
+                for s in 0..strands as u32 {
+                    let one: Vec<u32> = (0..per_strand as u32)
+                        .map(|k| first + s * per_strand as u32 + k)
+                        .collect();
+                    split(&one, &spring, &mut chains[0]);
+                }
+            }
+            _ => {}
+        }
+    }
+    chains
 }
 
 impl<R: Real> Limits<R> {
     /// The limits of `model`'s cloth rows and columns, ropes and hair strands.
     pub(crate) fn build(model: &Model<R>) -> Self {
-        // (direction: 0 rows, ropes, strands; 1 columns) → chains.
-        let mut chains: [Vec<Chain>; 2] = [Vec::new(), Vec::new()];
-        let spring = |p: u32, q: u32| spring_between(model, p, q);
-        for body in &model.bodies {
-            let first = body.particles.start as u32;
-            match body.kind {
-                BodyKind::Cloth { width, height } => {
-                    let (w, h) = (width as u32, height as u32);
-                    for j in 0..h {
-                        let row: Vec<u32> = (0..w).map(|i| first + j * w + i).collect();
-                        split(&row, &spring, &mut chains[0]);
-                    }
-                    for i in 0..w {
-                        let col: Vec<u32> = (0..h).map(|j| first + j * w + i).collect();
-                        split(&col, &spring, &mut chains[1]);
-                    }
-                }
-                BodyKind::Rope => {
-                    let all: Vec<u32> = body.particles.clone().map(|p| p as u32).collect();
-                    split(&all, &spring, &mut chains[0]);
-                }
-                BodyKind::Hair {
-                    strands,
-                    per_strand,
-                } => {
-                    for s in 0..strands as u32 {
-                        let one: Vec<u32> = (0..per_strand as u32)
-                            .map(|k| first + s * per_strand as u32 + k)
-                            .collect();
-                        split(&one, &spring, &mut chains[0]);
-                    }
-                }
-                _ => {}
-            }
-        }
+        let chains = chains(model);
         let longest = chains
             .iter()
             .flatten()

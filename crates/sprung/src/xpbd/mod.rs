@@ -12,7 +12,9 @@
 //!    x_a += w_a·Δλ·n, x_b −= w_b·Δλ·n, λ += Δλ, with λ = 0 at the start of each substep
 //!    (Δx: the motion of the substep so far), after, if tethers are on, the long-range
 //!    limits along rows, columns and ropes (`limits.rs`) and the tethers to the pins
-//!    (`tethers.rs`);
+//!    (`tethers.rs`); with chains on, the structural springs along cloth rows and
+//!    columns, ropes and strands are not projected one by one but solved chain by chain,
+//!    directly (`chains.rs`), before and after the rest;
 //! 3. sets v = (x − x_prev)/h (as v* + (x − x*)/h: exact for a particle nothing moved).
 //!
 //! The compliance is α = 1/k unless set per spring ([`XpbdSettings::compliance`]), so a scene
@@ -31,6 +33,7 @@
 //! that is exactly the energy the step lost; other non-spring forces are booked by the world
 //! as with every integrator.
 
+mod chains;
 mod colour;
 mod limits;
 mod project;
@@ -59,6 +62,13 @@ pub struct XpbdSettings {
     /// (every pin, up to four; else the nearest), and particles 2, 4, 8, … apart along a
     /// cloth's rows and columns or a rope at most the rest lengths between them apart.
     pub tethers: bool,
+    /// Chains solved directly: the structural springs along each cloth row and column,
+    /// rope and hair strand are solved together as one tridiagonal system per chain, before
+    /// and after the other constraints of each iteration, instead of one by one. A load
+    /// then reaches the pins within one substep, so an inextensible cloth or rope stays at
+    /// its length with a few substeps (the long-range limits of `tethers` are not built
+    /// with them: the chains hold what they would).
+    pub chains: bool,
     /// Compliance α (m/N) of each spring, in spring order; `None` (or an empty list) means
     /// 1/k. 0 makes a spring inextensible.
     pub compliance: Vec<Option<f64>>,
@@ -70,6 +80,7 @@ impl Default for XpbdSettings {
             substeps: 1,
             iterations: 1,
             tethers: false,
+            chains: false,
             compliance: Vec::new(),
         }
     }
@@ -119,6 +130,9 @@ pub(crate) struct Built<R: Real> {
     /// The long-range limits along rows, columns and ropes (with the tethers; `None` until
     /// built, and after a snapshot is restored: they follow from the model alone).
     limits: Option<Limits<R>>,
+    /// The chains solved directly (with chains on; `None` until built, and after a snapshot
+    /// is restored: they follow from the model and the compliances alone).
+    chains: Option<chains::Chains<R>>,
     /// The spring ends it was built for (to follow the compliances when springs break).
     a: Vec<u32>,
     b: Vec<u32>,
@@ -173,6 +187,16 @@ impl<R: Real> Xpbd<R> {
         self.built.as_ref().map_or(0, |b| b.tethers.len())
     }
 
+    /// Number of constraints solved chain by chain (0 before the first use or when chains
+    /// are off).
+    #[must_use]
+    pub fn chain_constraint_count(&self) -> usize {
+        self.built
+            .as_ref()
+            .and_then(|b| b.chains.as_ref())
+            .map_or(0, chains::Chains::len)
+    }
+
     /// Number of long-range limits along rows, columns and ropes (0 before the first use
     /// or when tethers are off).
     #[must_use]
@@ -198,14 +222,15 @@ impl<R: Real> Xpbd<R> {
             {
                 self.settings.compliance = follow(&old.a, &old.b, &self.settings.compliance, sp);
             }
-            let alpha: Vec<f64> = (0..sp.len())
-                .map(
-                    |s| match self.settings.compliance.get(s).copied().flatten() {
-                        Some(a) => a,
-                        None => 1.0 / sp.stiffness[s].as_f64(),
-                    },
-                )
-                .collect();
+            let mut alpha = self.alpha(model);
+            let chains = self
+                .settings
+                .chains
+                .then(|| chains::Chains::build(model, &alpha));
+            // The springs of the chains are not coloured (infinite compliance: no constraint).
+            for &s in chains.iter().flat_map(|c| &c.spring) {
+                alpha[s as usize] = f64::INFINITY;
+            }
             let n = model.particle_count();
             let constraints = Coloured::build(n, sp, &alpha);
             assert!(
@@ -217,21 +242,27 @@ impl<R: Real> Xpbd<R> {
             } else {
                 Tethers::default()
             };
-            let limits = self.settings.tethers.then(|| Limits::build(model));
+            let limits = self.long_range_limits().then(|| Limits::build(model));
             self.built = Some(Built {
                 constraints,
                 tethers,
                 limits,
+                chains,
                 a: sp.a.clone(),
                 b: sp.b.clone(),
             });
             return;
         }
+        if self.settings.chains && self.built.as_ref().is_some_and(|b| b.chains.is_none()) {
+            let ch = chains::Chains::build(model, &self.alpha(model));
+            self.built.as_mut().expect("built").chains = Some(ch);
+        }
+        let long_range = self.long_range_limits();
         let built = self.built.as_mut().expect("built above");
         if self.settings.tethers && !built.tethers.pins_match(model) {
             built.tethers = Tethers::build(model);
         }
-        if self.settings.tethers && built.limits.is_none() {
+        if long_range && built.limits.is_none() {
             built.limits = Some(Limits::build(model));
         }
         if !sp.limits.is_empty() {
@@ -239,8 +270,35 @@ impl<R: Real> Xpbd<R> {
             if let Some(l) = &mut built.limits {
                 l.refresh(model);
             }
+            if let Some(c) = &mut built.chains {
+                c.refresh_rest_lengths(model);
+            }
         }
     }
+
+    /// The compliance α of each spring: as set, else 1/k.
+    fn alpha(&self, model: &Model<R>) -> Vec<f64> {
+        let sp = &model.springs;
+        (0..sp.len())
+            .map(
+                |s| match self.settings.compliance.get(s).copied().flatten() {
+                    Some(a) => a,
+                    None => 1.0 / sp.stiffness[s].as_f64(),
+                },
+            )
+            .collect()
+    }
+
+    /// Whether the long-range limits along rows, columns and ropes are built: with tethers,
+    /// unless chains hold the rows and columns.
+    fn long_range_limits(&self) -> bool {
+        self.settings.tethers && !self.settings.chains
+    }
+}
+
+/// ½·Σ C²/α over every compliant constraint, joules.
+fn potential<R: Real>(b: &Built<R>, x: &[Vec3<R>]) -> f64 {
+    constraint_potential(&b.constraints, x) + b.chains.as_ref().map_or(0.0, |c| c.potential(x))
 }
 
 /// The compliances of the springs that remain, in order, when some of those with ends
@@ -335,7 +393,7 @@ impl<R: Real> Integrator<R> for Xpbd<R> {
         let model = sys.model;
         let built = self.built.as_mut().expect("prepared");
         let before = if self.tracking {
-            kinetic(model, &state.v) + constraint_potential(&built.constraints, &state.x)
+            kinetic(model, &state.v) + potential(built, &state.x)
         } else {
             0.0
         };
@@ -364,7 +422,23 @@ impl<R: Real> Integrator<R> for Xpbd<R> {
                     first: it == 0,
                     store: it + 1 < iters,
                 };
+                if let Some(ch) = &mut built.chains {
+                    let s = chains::Solve {
+                        w: &model.inv_mass,
+                        inv_h2: inv_h * inv_h,
+                        first: it == 0,
+                    };
+                    chains::solve_all(ch, &mut state.x, s, par);
+                }
                 project_all(built, &mut state.x, pass, par);
+                if let Some(ch) = &mut built.chains {
+                    let s = chains::Solve {
+                        w: &model.inv_mass,
+                        inv_h2: inv_h * inv_h,
+                        first: false,
+                    };
+                    chains::solve_all(ch, &mut state.x, s, par);
+                }
             }
             // v = (x − x_prev)/h, written as the predicted velocity plus what the projection
             // moved (x − x*, x* recomputed bit for bit as above), so that a particle no
@@ -379,8 +453,7 @@ impl<R: Real> Integrator<R> for Xpbd<R> {
             }
         }
         if self.tracking {
-            let after =
-                kinetic(model, &state.v) + constraint_potential(&built.constraints, &state.x);
+            let after = kinetic(model, &state.v) + potential(built, &state.x);
             self.dissipated += before - after + work;
         }
         if damping != R::one() {
@@ -400,9 +473,7 @@ impl<R: Real> Integrator<R> for Xpbd<R> {
 
 impl<R: Real> SpringConstraints<R> for Xpbd<R> {
     fn potential(&self, x: &[Vec3<R>]) -> f64 {
-        self.built
-            .as_ref()
-            .map_or(0.0, |b| constraint_potential(&b.constraints, x))
+        self.built.as_ref().map_or(0.0, |b| potential(b, x))
     }
 
     fn take_dissipated(&mut self) -> f64 {
@@ -412,5 +483,9 @@ impl<R: Real> SpringConstraints<R> for Xpbd<R> {
     fn set_energy_tracking(&mut self, on: bool) {
         self.tracking = on;
         self.dissipated = 0.0;
+    }
+
+    fn chain_constraints(&self) -> usize {
+        self.chain_constraint_count()
     }
 }

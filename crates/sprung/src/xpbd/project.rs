@@ -14,18 +14,21 @@ use crate::simd::{Simd, Wide};
 /// thread count.
 pub(super) const TASK: usize = 2048;
 
-/// A shared view of the flat position array that tasks write at disjoint particles.
+/// A shared view of an array (positions, multipliers, scratch) that tasks write at disjoint
+/// places.
 #[derive(Clone, Copy)]
-struct Shared<R>(*mut R);
+pub(super) struct Shared<R>(pub(super) *mut R);
 // SAFETY: the tasks sharing it write disjoint particles (a colour has each particle at most
-// once; a tether's free particle has one tether), and read only particles no task writes.
+// once; a tether's free particle has one tether; the chains of one direction share no
+// particle, and each owns its constraints' multipliers and scratch), and read only what no
+// other task writes.
 unsafe impl<R> Sync for Shared<R> {}
 // SAFETY: as above.
 unsafe impl<R> Send for Shared<R> {}
 
 impl<R> Shared<R> {
     /// The pointer (a method, so that closures capture the whole `Shared`).
-    fn get(self) -> *mut R {
+    pub(super) fn get(self) -> *mut R {
         self.0
     }
 }

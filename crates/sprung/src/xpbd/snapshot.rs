@@ -13,6 +13,7 @@ pub(super) fn save<R: Real>(x: &Xpbd<R>, w: &mut SnapshotWriter) {
     w.u32(s.substeps);
     w.u32(s.iterations);
     w.bool(s.tethers);
+    w.bool(s.chains);
     w.len(s.compliance.len());
     for c in &s.compliance {
         w.opt_f64(*c);
@@ -67,6 +68,7 @@ pub(super) fn load<R: Real>(x: &mut Xpbd<R>, r: &mut SnapshotReader, n: usize) -
         return Err(r.error(what, "substeps and iterations must be at least 1"));
     }
     let tethers = r.bool(what)?;
+    let chains = r.bool(what)?;
     let count = r.len(what, 1)?;
     let compliance = (0..count)
         .map(|_| r.opt_f64(what))
@@ -75,6 +77,7 @@ pub(super) fn load<R: Real>(x: &mut Xpbd<R>, r: &mut SnapshotReader, n: usize) -
         substeps,
         iterations,
         tethers,
+        chains,
         compliance,
     };
     check
@@ -195,6 +198,7 @@ pub(super) fn load<R: Real>(x: &mut Xpbd<R>, r: &mut SnapshotReader, n: usize) -
     x.settings.substeps = substeps;
     x.settings.iterations = iterations;
     x.settings.tethers = tethers;
+    x.settings.chains = chains;
     x.settings.compliance = compliance;
     x.tracking = tracking;
     x.dissipated = dissipated;

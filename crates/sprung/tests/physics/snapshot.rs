@@ -210,7 +210,7 @@ fn a_snapshot_of_another_world_is_refused_with_what_differs() {
     bytes[0] = 9;
     assert_eq!(
         refused(&mut w, &Snapshot::from_bytes(bytes)),
-        "snapshot layout: is 9; this sprung reads layout 2"
+        "snapshot layout: is 9; this sprung reads layout 3"
     );
     // Another precision.
     let s32 = rich::<f32>(IntegratorKind::Leapfrog).snapshot();

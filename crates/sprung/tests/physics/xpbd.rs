@@ -49,6 +49,7 @@ fn settings(
         substeps,
         iterations,
         tethers: false,
+        chains: false,
         compliance: compliance.map_or(Vec::new(), |a| vec![Some(a); springs]),
     }
 }
@@ -77,6 +78,11 @@ fn max_strain_of<R: Real>(w: &World<R>, keep: impl Fn(sprung::SpringFamily) -> b
 /// A rope of 100 segments of compliance 0 hanging from a pin, its end mass 100 times a
 /// particle's, released at rest at 60 Hz × 20 substeps: the largest strain over 2 s.
 fn inextensible_rope<R: Real>(tethers: bool) -> f64 {
+    inextensible_rope_at::<R>(20, tethers, false)
+}
+
+/// As [`inextensible_rope`], with `substeps` and chains on or off.
+fn inextensible_rope_at<R: Real>(substeps: u32, tethers: bool, chains: bool) -> f64 {
     let mut b = ModelBuilder::new();
     b.rope(&RopeDesc {
         name: "rope".into(),
@@ -96,8 +102,9 @@ fn inextensible_rope<R: Real>(tethers: bool) -> f64 {
     model.inv_mass[100] = R::lit(1.0);
     let mut w = World::new(model, state, IntegratorKind::Xpbd, 1.0 / 60.0).unwrap();
     w.add_force(Box::new(Gravity::earth()));
-    let mut s = settings(20, 1, Some(0.0), 100);
+    let mut s = settings(substeps, 1, Some(0.0), 100);
     s.tethers = tethers;
+    s.chains = chains;
     w.set_xpbd(s).unwrap();
     let pin = w.positions()[0];
     let mut worst = 0.0f64;
@@ -131,6 +138,11 @@ fn rope_of_compliance_zero_keeps_its_length_at_60_hz_f32() {
 /// The stretch (ΣL − ℓ_total)/ℓ_total of a hanging rope of compliance `alpha` after it
 /// settled (velocity damping on).
 fn hanging_stretch(iterations: u32, alpha: f64) -> f64 {
+    hanging_stretch_with(iterations, alpha, false)
+}
+
+/// As [`hanging_stretch`], with chains on or off.
+fn hanging_stretch_with(iterations: u32, alpha: f64, chains: bool) -> f64 {
     let segments = 10;
     let mut b = ModelBuilder::new();
     b.rope(&RopeDesc {
@@ -150,8 +162,16 @@ fn hanging_stretch(iterations: u32, alpha: f64) -> f64 {
     let mut w = World::new(model, state, IntegratorKind::Xpbd, 1.0 / 60.0).unwrap();
     w.add_force(Box::new(Gravity::earth()));
     w.set_damping(VelocityDamping::Exact(0.9)).unwrap();
-    w.set_xpbd(settings(10, iterations, Some(alpha), segments))
-        .unwrap();
+    let mut s = settings(10, iterations, Some(alpha), segments);
+    s.chains = chains;
+    w.set_xpbd(s).unwrap();
+    if chains {
+        assert_eq!(
+            w.xpbd_chain_constraints(),
+            segments,
+            "the rope is one chain"
+        );
+    }
     w.step_n(600).unwrap();
     let x = w.positions();
     let total: f64 = (0..segments).map(|s| (x[s + 1] - x[s]).length()).sum();
@@ -228,6 +248,22 @@ fn a_thousand_to_one_mass_ratio_rope_does_not_blow_up() {
 /// A cloth of `side`² in the x–z plane, 1 cm apart, 0.1 kg each, pinned at two corners, all
 /// three families, with gravity.
 fn cloth<R: Real>(side: usize, s: XpbdSettings) -> World<R> {
+    let damped = SpringParams::new(1e4, 1.0);
+    cloth_of(
+        side,
+        s,
+        [damped, damped, SpringParams::new(100.0, 0.1)],
+        vec![(0, side - 1), (side - 1, side - 1)],
+    )
+}
+
+/// As [`cloth`], with these structural, shear and bending springs and pins.
+fn cloth_of<R: Real>(
+    side: usize,
+    s: XpbdSettings,
+    [structural, shear, bending]: [SpringParams; 3],
+    pins: Vec<(usize, usize)>,
+) -> World<R> {
     let mut b = ModelBuilder::new();
     b.cloth(&ClothDesc {
         name: "cloth".into(),
@@ -239,10 +275,10 @@ fn cloth<R: Real>(side: usize, s: XpbdSettings) -> World<R> {
         spacing: 0.01,
         particle_mass: 0.1,
         radius: 0.0,
-        structural: SpringParams::new(1e4, 1.0),
-        shear: Some(SpringParams::new(1e4, 1.0)),
-        bending: Some(SpringParams::new(100.0, 0.1)),
-        pins: vec![(0, side - 1), (side - 1, side - 1)],
+        structural,
+        shear: Some(shear),
+        bending: Some(bending),
+        pins,
     })
     .unwrap();
     let (model, state) = b.finalize::<R>().unwrap();
@@ -265,6 +301,7 @@ fn cloth_bits<R: Real>() -> (Vec<u64>, u64) {
         substeps: 4,
         iterations: 2,
         tethers: true,
+        chains: false,
         compliance: Vec::new(),
     };
     let mut w = cloth::<R>(130, s);
@@ -299,6 +336,7 @@ fn tethers_cap_the_distance_to_the_pins() {
         substeps: 2,
         iterations: 1,
         tethers,
+        chains: false,
         compliance: vec![Some(0.0); 0],
     };
     let mut strains = Vec::new();
@@ -326,8 +364,15 @@ fn tethers_cap_the_distance_to_the_pins() {
 /// (dissipated, (total + dissipated − E₀)/(m·g·L)) after 2 s of a rope swinging from horizontal
 /// (k = 1000 N/m as compliance 1/k, no damping).
 fn rope_books(substeps: u32) -> (f64, f64) {
+    rope_books_with(substeps, false)
+}
+
+/// As [`rope_books`], with chains on or off.
+fn rope_books_with(substeps: u32, chains: bool) -> (f64, f64) {
     let mut w = rope::<f64>(10, 0.1, 0.1, 1000.0, 1.0 / 60.0);
-    w.set_xpbd(settings(substeps, 1, None, 10)).unwrap();
+    let mut s = settings(substeps, 1, None, 10);
+    s.chains = chains;
+    w.set_xpbd(s).unwrap();
     let e0 = w.energy().total;
     w.step_n(120).unwrap();
     let e = w.energy();
@@ -453,4 +498,84 @@ fn long_range_limits_keep_a_spinning_cloth_from_stretching() {
         with < 0.08 && without > 4.0 * with,
         "largest strain {with} with the limits, {without} without"
     );
+}
+
+// Chains solved directly (src/xpbd/chains.rs, physics.md §2.12).
+
+#[test]
+fn chains_keep_an_inextensible_rope_at_its_length_with_two_substeps() {
+    // One tridiagonal solve per chain carries the end mass's weight to the pin within the
+    // substep: two substeps at 60 Hz hold the 100:1 rope within 0.1 %, where the projection
+    // one constraint at a time stretches it by far more even with twenty.
+    let chains = inextensible_rope_at::<f64>(2, false, true);
+    assert!(chains < 1e-3, "with chains a segment strained {chains}");
+    let one_by_one = inextensible_rope_at::<f64>(20, false, false);
+    assert!(
+        one_by_one > 30.0 * chains.max(1e-6),
+        "strain {one_by_one} one by one at 20 substeps, {chains} with chains at 2"
+    );
+    let f32 = inextensible_rope_at::<f32>(2, false, true);
+    assert!(f32 < 1e-3, "f32: with chains a segment strained {f32}");
+}
+
+#[test]
+fn a_compliant_chain_hangs_at_the_closed_form_stretch() {
+    let alpha = 1e-3;
+    let exact = alpha * 0.1 * G * 55.0;
+    let five = hanging_stretch_with(5, alpha, true);
+    let fifty = hanging_stretch_with(50, alpha, true);
+    for (it, got) in [(5, five), (50, fifty)] {
+        assert!(
+            ((got - exact) / exact).abs() < 0.05,
+            "stretch {got} at {it} iterations with chains, closed form {exact}"
+        );
+    }
+}
+
+#[test]
+fn energy_books_hold_with_chains() {
+    let (d, b) = rope_books_with(8, true);
+    assert!(d > 0.0, "dissipated {d}");
+    assert!(b.abs() < 1e-9, "balance {b}");
+}
+
+/// A stiff cloth (no spring damping, so that its rows and columns are chains) of 130²,
+/// chains and tethers on: its positions' bits after a few steps.
+fn chain_cloth_bits<R: Real>() -> Vec<u64> {
+    let side = 130;
+    let rigid = SpringParams::new(1e6, 0.0);
+    let s = XpbdSettings {
+        substeps: 6,
+        iterations: 1,
+        tethers: true,
+        chains: true,
+        compliance: Vec::new(),
+    };
+    let bending = SpringParams::new(100.0, 0.0);
+    let mut w = cloth_of::<R>(
+        side,
+        s,
+        [rigid, rigid, bending],
+        vec![(0, 0), (side - 1, 0)],
+    );
+    w.step_n(5).unwrap();
+    // Every structural spring is in a chain: 2·n·(n − 1).
+    assert_eq!(w.xpbd_chain_constraints(), 2 * side * (side - 1));
+    let strain = max_strain_of(&w, |f| f == sprung::SpringFamily::Structural);
+    assert!(strain < 0.02, "structural strain {strain}");
+    w.positions()
+        .iter()
+        .flat_map(|p| p.to_array())
+        .map(|c| c.as_f64().to_bits())
+        .collect()
+}
+
+#[test]
+fn chains_give_the_same_bits_for_one_and_two_threads() {
+    let one = in_pool(1, chain_cloth_bits::<f64>);
+    let two = in_pool(2, chain_cloth_bits::<f64>);
+    assert!(one == two, "f64: 1 and 2 threads differ");
+    let one = in_pool(1, chain_cloth_bits::<f32>);
+    let two = in_pool(2, chain_cloth_bits::<f32>);
+    assert!(one == two, "f32: 1 and 2 threads differ");
 }

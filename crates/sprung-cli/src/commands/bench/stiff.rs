@@ -30,12 +30,15 @@ struct Row {
     substeps: u32,
     iterations: u32,
     tethers: bool,
+    chains: bool,
     threads: usize,
     precision: String,
     frames: u64,
     ms_per_frame: f64,
     max_strain: f64,
     mean_strain: f64,
+    /// The largest `max_strain` after any frame.
+    peak_strain: f64,
     status: &'static str,
     notes: String,
 }
@@ -58,6 +61,11 @@ pub(super) fn run(args: &BenchArgs, quiet: bool) -> Result<ExitCode, String> {
         Some("off") => false,
         Some(t) => return Err(format!("--tethers must be on or off, got {t:?}")),
     };
+    let chains = match args.chains.as_deref() {
+        None | Some("off") => false,
+        Some("on") => true,
+        Some(c) => return Err(format!("--chains must be on or off, got {c:?}")),
+    };
     let frames = args.frames.unwrap_or(180);
     if frames < 1 {
         return Err("--frames must be at least 1".to_string());
@@ -66,6 +74,7 @@ pub(super) fn run(args: &BenchArgs, quiet: bool) -> Result<ExitCode, String> {
         substeps,
         iterations,
         tethers,
+        chains,
         compliance: Vec::new(),
     };
     let mut rows = Vec::new();
@@ -90,10 +99,11 @@ pub(super) fn run(args: &BenchArgs, quiet: bool) -> Result<ExitCode, String> {
     } else {
         writeln!(
             out,
-            "sprung bench stiff-cloth: xpbd, {} substeps × {} iterations, tethers {}, {} thread(s), {} frames of 1/60 s, {}",
+            "sprung bench stiff-cloth: xpbd, {} substeps × {} iterations, tethers {}, chains {}, {} thread(s), {} frames of 1/60 s, {}",
             substeps,
             iterations,
             if tethers { "on" } else { "off" },
+            if chains { "on" } else { "off" },
             rayon::current_num_threads(),
             frames,
             args.precision.name()
@@ -101,18 +111,19 @@ pub(super) fn run(args: &BenchArgs, quiet: bool) -> Result<ExitCode, String> {
         .map_err(w)?;
         writeln!(
             out,
-            "{:>6} {:>12} {:>11} {:>11} {:>8}",
-            "n", "ms/frame", "max strain", "mean strain", "status"
+            "{:>6} {:>12} {:>11} {:>11} {:>11} {:>8}",
+            "n", "ms/frame", "max strain", "mean strain", "peak strain", "status"
         )
         .map_err(w)?;
         for r in &rows {
             writeln!(
                 out,
-                "{:>6} {:>12.3} {:>10.3}% {:>10.4}% {:>8}",
+                "{:>6} {:>12.3} {:>10.3}% {:>10.4}% {:>10.3}% {:>8}",
                 r.n,
                 r.ms_per_frame,
                 100.0 * r.max_strain,
                 100.0 * r.mean_strain,
+                100.0 * r.peak_strain,
                 r.status
             )
             .map_err(w)?;
@@ -165,9 +176,21 @@ fn cloth_run<R: Real>(
     w.set_energy_tracking(false);
     w.set_xpbd(s).map_err(|e| e.to_string())?;
 
-    let t0 = Instant::now();
-    let result = w.step_n(frames);
-    let sec = t0.elapsed().as_secs_f64();
+    // Frame by frame, timing only the steps: the strain after every frame (not timed) gives
+    // the largest one over the run as well as the one after the last frame.
+    let mut sec = 0.0;
+    let mut peak = 0.0f64;
+    let mut result = Ok(());
+    for _ in 0..frames {
+        let t0 = Instant::now();
+        result = w.step_n(1);
+        sec += t0.elapsed().as_secs_f64();
+        let (m, _) = strain(&w);
+        peak = if m.is_finite() { peak.max(m) } else { f64::NAN };
+        if result.is_err() {
+            break;
+        }
+    }
     let (max_strain, mean_strain) = strain(&w);
     let blew_up = result.is_err() || !max_strain.is_finite() || max_strain > 1.0;
     let constraints = w.model().springs.len();
@@ -179,22 +202,31 @@ fn cloth_run<R: Real>(
         substeps: settings.substeps,
         iterations: settings.iterations,
         tethers: settings.tethers,
+        chains: settings.chains,
         threads: rayon::current_num_threads(),
         precision: args.precision.name().to_string(),
         frames,
         ms_per_frame: sec * 1e3 / frames as f64,
         max_strain,
         mean_strain,
+        peak_strain: peak,
         status: if blew_up { "blew up" } else { "ok" },
         notes: match result {
             Err(e) => e.to_string(),
             Ok(()) => format!(
-                "{constraints} constraints{}; compliance 0 (structural, shear), {BENDING_COMPLIANCE} m/N (bending); strain |L - l|/l over structural",
-                if settings.tethers {
-                    ", tethers to both pins and long-range limits along rows and columns"
+                "{constraints} constraints{}{}; compliance 0 (structural, shear), {BENDING_COMPLIANCE} m/N (bending); strain |L - l|/l over structural; largest max strain after any frame {:.2} %",
+                match (settings.tethers, settings.chains) {
+                    (true, false) =>
+                        ", tethers to both pins and long-range limits along rows and columns",
+                    (true, true) => ", tethers to both pins",
+                    _ => "",
+                },
+                if settings.chains {
+                    ", rows and columns solved as chains"
                 } else {
                     ""
-                }
+                },
+                100.0 * peak
             ),
         },
     })

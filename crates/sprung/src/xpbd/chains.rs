@@ -1,0 +1,531 @@
+//! Chains solved directly: the structural springs along each cloth row and column, rope and
+//! hair strand are projected together, as one linear system per chain, instead of one by
+//! one.
+//!
+//! For a chain of particles p_0 … p_m and constraints C_k = |x_{k+1} − x_k| − ℓ_k with
+//! n_k = (x_{k+1} − x_k)/|x_{k+1} − x_k|, the XPBD update of all of them at once solves
+//! (J·W·Jᵀ + α̃)·Δλ = −C − α̃·λ (physics.md §2.12), which for a chain is tridiagonal and
+//! symmetric: A_kk = w_k + w_{k+1} + α̃_k and A_{k−1,k} = A_{k,k−1} = −w_k·(n_{k−1}·n_k).
+//! It is positive definite, so elimination without pivoting (the Thomas algorithm) solves it
+//! in O(m). Then x_k += w_k·(n_{k−1}·Δλ_{k−1} − n_k·Δλ_k). One solve carries a load from one
+//! end of a chain to the other, where one Gauss–Seidel sweep moves a correction about one
+//! constraint along it (Deul, Kugelstadt, Weiler and Bender 2018 solve rods this way). The
+//! system is the linearisation at the positions of the solve, so the solver runs it twice
+//! per iteration, before and after the other constraints.
+//!
+//! A constraint of zero length or between two pinned particles is left alone (its row is
+//! the identity with Δλ = 0), as the one-by-one projection skips it. Damped springs are not
+//! taken into chains (they keep the one-by-one projection, which has their damping term).
+//!
+//! Layout: chains of equal length are solved [`LANES`] at a time, one per lane, with the
+//! operations written once over [`Wide`] (the rest one by one through the same code with one
+//! lane), so every lane gives the bits of the one-lane solve. Per group the particle indices,
+//! rest lengths, compliances and multipliers are stored step by step (`k·lanes + lane`). The
+//! chains of one direction (rows, ropes and strands; columns) share no particle, so their
+//! groups run in parallel, in fixed tasks, with the same bits for any thread count.
+
+use crate::model::Model;
+use crate::parallel;
+use crate::real::{Real, Vec3, Vector3};
+use crate::simd::{Lanes, Wide};
+
+use super::project::Shared;
+
+/// Chains per lane group.
+pub(crate) const LANES: usize = 8;
+
+/// Lane groups per parallel task.
+const TASK: usize = 2;
+
+/// `lanes` chains of `m` constraints each.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct Group {
+    /// 1 or [`LANES`].
+    lanes: usize,
+    /// Constraints per chain.
+    m: usize,
+    /// Its particles: `particles[p..p + (m + 1)·lanes]`, step by step.
+    p: usize,
+    /// Its constraints: `k..k + m·lanes`, step by step.
+    k: usize,
+}
+
+/// The chains of a model, by direction.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Chains<R: Real> {
+    groups: Vec<Group>,
+    /// `groups[dir[d]..dir[d + 1]]`: the groups of direction `d`.
+    dir: Vec<usize>,
+    particles: Vec<u32>,
+    /// Per constraint: the spring, rest length ℓ, compliance α and multiplier λ.
+    pub(crate) spring: Vec<u32>,
+    /// Per constraint: its two particles (for the energy sums).
+    ends: Vec<[u32; 2]>,
+    rest: Vec<R>,
+    alpha: Vec<R>,
+    lambda: Vec<R>,
+    /// Per constraint: n (3), the elimination's c′ and d′.
+    scratch: Vec<R>,
+}
+
+impl<R: Real> Chains<R> {
+    /// The chains of `model`'s cloth rows and columns, ropes and hair strands, over the
+    /// structural springs with a finite compliance `alpha[s]` and no damping; a chain is cut
+    /// where a spring is not one of those. Chains of fewer than two constraints are left out.
+    pub(crate) fn build(model: &Model<R>, alpha: &[f64]) -> Self {
+        let sp = &model.springs;
+        let take = |s: u32| alpha[s as usize].is_finite() && sp.damping[s as usize] == R::zero();
+        let mut out = Chains {
+            dir: vec![0],
+            ..Default::default()
+        };
+        for dir in super::limits::chains(model) {
+            // Each chain cut into the runs of springs it may take: (particles, springs).
+            let mut runs: Vec<(&[u32], &[u32])> = Vec::new();
+            for ch in &dir {
+                let mut start = 0;
+                for k in 0..=ch.springs.len() {
+                    if k == ch.springs.len() || !take(ch.springs[k]) {
+                        if k >= start + 2 {
+                            runs.push((&ch.particles[start..=k], &ch.springs[start..k]));
+                        }
+                        start = k + 1;
+                    }
+                }
+            }
+            // Runs of one length LANES at a time, in order; the rest one by one.
+            let mut by_len: Vec<usize> = (0..runs.len()).collect();
+            by_len.sort_by_key(|&r| runs[r].1.len());
+            let mut i = 0;
+            while i < by_len.len() {
+                let m = runs[by_len[i]].1.len();
+                let mut j = i;
+                while j < by_len.len() && runs[by_len[j]].1.len() == m {
+                    j += 1;
+                }
+                let mut at = i;
+                while at < j {
+                    let lanes = if j - at >= LANES { LANES } else { 1 };
+                    out.push(&runs, &by_len[at..at + lanes], m, sp, alpha);
+                    at += lanes;
+                }
+                i = j;
+            }
+            out.dir.push(out.groups.len());
+        }
+        out.lambda = vec![R::zero(); out.spring.len()];
+        out.scratch = vec![R::zero(); 5 * out.spring.len()];
+        out
+    }
+
+    fn push(
+        &mut self,
+        runs: &[(&[u32], &[u32])],
+        which: &[usize],
+        m: usize,
+        sp: &crate::model::Springs<R>,
+        alpha: &[f64],
+    ) {
+        self.groups.push(Group {
+            lanes: which.len(),
+            m,
+            p: self.particles.len(),
+            k: self.spring.len(),
+        });
+        for t in 0..=m {
+            self.particles.extend(which.iter().map(|&r| runs[r].0[t]));
+        }
+        for k in 0..m {
+            for &r in which {
+                let s = runs[r].1[k];
+                self.spring.push(s);
+                self.ends.push([runs[r].0[k], runs[r].0[k + 1]]);
+                self.rest.push(sp.rest_length[s as usize]);
+                self.alpha.push(R::lit(alpha[s as usize]));
+            }
+        }
+    }
+
+    /// Number of constraints.
+    pub(crate) fn len(&self) -> usize {
+        self.spring.len()
+    }
+
+    /// Copies the rest lengths from the springs again (plasticity changes them).
+    pub(crate) fn refresh_rest_lengths(&mut self, model: &Model<R>) {
+        for (r, &s) in self.rest.iter_mut().zip(&self.spring) {
+            *r = model.springs.rest_length[s as usize];
+        }
+    }
+
+    /// ½·Σ C²/α over the constraints with α > 0, joules.
+    pub(crate) fn potential(&self, x: &[Vec3<R>]) -> f64 {
+        parallel::sum(self.len(), |k| {
+            let alpha = self.alpha[k].as_f64();
+            if alpha == 0.0 {
+                return 0.0;
+            }
+            let [a, b] = self.ends[k];
+            let l = (x[b as usize] - x[a as usize]).length().as_f64();
+            let c = l - self.rest[k].as_f64();
+            0.5 * c * c / alpha
+        })
+    }
+}
+
+/// What one solve needs besides the chains.
+#[derive(Clone, Copy)]
+pub(super) struct Solve<'a, R: Real> {
+    /// Inverse masses, one per particle.
+    pub(super) w: &'a [R],
+    /// 1/h².
+    pub(super) inv_h2: R,
+    /// Whether λ starts at 0 (the first solve of a substep).
+    pub(super) first: bool,
+}
+
+/// Solves every chain once, direction after direction; keeps λ.
+pub(super) fn solve_all<R: Real>(ch: &mut Chains<R>, x: &mut [Vec3<R>], s: Solve<R>, par: bool) {
+    use rayon::prelude::*;
+    assert_eq!(x.len(), s.w.len(), "one inverse mass per particle");
+    assert!(
+        ch.particles.iter().all(|&p| (p as usize) < x.len()),
+        "chain particles are particles"
+    );
+    let xs = Shared(crate::integrators::flat_mut::<R>(x).as_mut_ptr());
+    let lam = Shared(ch.lambda.as_mut_ptr());
+    let scr = Shared(ch.scratch.as_mut_ptr());
+    let ch = &*ch;
+    for d in 0..ch.dir.len() - 1 {
+        let groups = &ch.groups[ch.dir[d]..ch.dir[d + 1]];
+        let run = |t: usize| {
+            for g in &groups[t * TASK..((t + 1) * TASK).min(groups.len())] {
+                crate::simd::run(Job {
+                    ch,
+                    g: *g,
+                    x: xs,
+                    lambda: lam,
+                    scratch: scr,
+                    s,
+                });
+            }
+        };
+        let tasks = groups.len().div_ceil(TASK);
+        if par && tasks > 1 {
+            (0..tasks).into_par_iter().for_each(run);
+        } else {
+            (0..tasks).for_each(run);
+        }
+    }
+}
+
+/// One group's solve, compiled at the SIMD level in use.
+struct Job<'a, R: Real> {
+    ch: &'a Chains<R>,
+    g: Group,
+    x: Shared<R>,
+    lambda: Shared<R>,
+    scratch: Shared<R>,
+    s: Solve<'a, R>,
+}
+
+impl<R: Real> crate::simd::Job for Job<'_, R> {
+    type Out = ();
+    #[inline(always)]
+    fn run<S: crate::simd::Simd>(self, _: S) {
+        // SAFETY: the group's particles are particles (checked in `solve_all`), its
+        // constraint range is its own, and no other task touches its particles.
+        unsafe {
+            if self.g.lanes == LANES {
+                solve_group::<Lanes<R, LANES>>(&self);
+            } else {
+                solve_group::<Lanes<R, 1>>(&self);
+            }
+        }
+    }
+}
+
+/// Particle `t` of every lane of a group: position and inverse mass.
+///
+/// # Safety
+/// `ps[t·lanes..(t + 1)·lanes]` are particles of `x` (3 values each) and `w`.
+#[inline(always)]
+#[allow(clippy::needless_range_loop)] // lane l of four buffers and of the group's indices
+unsafe fn gather<W: Wide<Isa = ()>>(
+    ps: &[u32],
+    t: usize,
+    x: *const W::R,
+    w: *const W::R,
+    buf: &mut [[W::R; LANES]; 4],
+) -> ([W; 3], W) {
+    let n = W::LANES;
+    for l in 0..n {
+        // SAFETY: the function's contract.
+        unsafe {
+            let p = *ps.get_unchecked(t * n + l) as usize;
+            buf[0][l] = *x.add(3 * p);
+            buf[1][l] = *x.add(3 * p + 1);
+            buf[2][l] = *x.add(3 * p + 2);
+            buf[3][l] = *w.add(p);
+        }
+    }
+    (
+        [
+            W::load((), &buf[0][..n]),
+            W::load((), &buf[1][..n]),
+            W::load((), &buf[2][..n]),
+        ],
+        W::load((), &buf[3][..n]),
+    )
+}
+
+/// Writes `v` as the positions of particle `t` of every lane.
+///
+/// # Safety
+/// As [`gather`], and no other task reads or writes those particles.
+#[inline(always)]
+#[allow(clippy::needless_range_loop)] // lane l of three buffers and of the group's indices
+unsafe fn scatter<W: Wide<Isa = ()>>(
+    ps: &[u32],
+    t: usize,
+    x: *mut W::R,
+    v: [W; 3],
+    buf: &mut [[W::R; LANES]; 4],
+) {
+    let n = W::LANES;
+    v[0].store(&mut buf[0][..n]);
+    v[1].store(&mut buf[1][..n]);
+    v[2].store(&mut buf[2][..n]);
+    for l in 0..n {
+        // SAFETY: the function's contract.
+        unsafe {
+            let p = *ps.get_unchecked(t * n + l) as usize;
+            *x.add(3 * p) = buf[0][l];
+            *x.add(3 * p + 1) = buf[1][l];
+            *x.add(3 * p + 2) = buf[2][l];
+        }
+    }
+}
+
+/// Solves one group's chains, `W::LANES` at once.
+///
+/// # Safety
+/// `j.g.lanes == W::LANES`; the group's particles index `j.x` (3 values each) and `j.s.w`;
+/// its constraints index `j.lambda` and (5 values each) `j.scratch`; no other task reads or
+/// writes its particles or constraints meanwhile.
+#[inline(always)]
+unsafe fn solve_group<W: Wide<Isa = ()>>(j: &Job<W::R>)
+where
+    W::R: Real,
+{
+    let n = W::LANES;
+    let g = j.g;
+    let m = g.m;
+    let zero = W::splat((), W::R::lit(0.0));
+    let one = W::splat((), W::R::lit(1.0));
+    let minus = W::splat((), W::R::lit(-1.0));
+    let inv_h2 = W::splat((), j.s.inv_h2);
+    let x = j.x.get();
+    let w = j.s.w.as_ptr();
+    let ps = &j.ch.particles[g.p..g.p + (m + 1) * n];
+    let rest = &j.ch.rest[g.k..g.k + m * n];
+    let alpha = &j.ch.alpha[g.k..g.k + m * n];
+    let mut buf = [[W::R::lit(0.0); LANES]; 4];
+    // SAFETY (this block): the function's contract; scratch step k holds n_k (3 × lanes),
+    // c′_k and d′_k, and λ step k its lanes.
+    unsafe {
+        let lam = std::slice::from_raw_parts_mut(j.lambda.get().add(g.k), m * n);
+        let scr = std::slice::from_raw_parts_mut(j.scratch.get().add(5 * g.k), 5 * m * n);
+        let (mut xa, mut wa) = gather::<W>(ps, 0, x, w, &mut buf);
+        let mut n_prev = [zero; 3];
+        let (mut den_prev, mut d_prev) = (one, zero);
+        // Forward: n_k, row k, and the elimination: c′_{k−1} = e_k/den_{k−1},
+        // den_k = A_kk − e_k·c′_{k−1}, d′_k = (r_k − e_k·d′_{k−1})/den_k.
+        for k in 0..m {
+            let (xb, wb) = gather::<W>(ps, k + 1, x, w, &mut buf);
+            let d = [xb[0] - xa[0], xb[1] - xa[1], xb[2] - xa[2]];
+            let len2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+            let wsum = wa + wb;
+            let (ok_len, ok_w) = (len2.gt(zero), wsum.gt(zero));
+            // 1 where the constraint is solved, else 0.
+            let valid = one.or_zero(ok_len).or_zero(ok_w);
+            let len = len2.sqrt();
+            let nk = [
+                (d[0] / len).or_zero(ok_len).or_zero(ok_w),
+                (d[1] / len).or_zero(ok_len).or_zero(ok_w),
+                (d[2] / len).or_zero(ok_len).or_zero(ok_w),
+            ];
+            let at = W::load((), &alpha[k * n..]) * inv_h2;
+            let lam_k = if j.s.first {
+                zero
+            } else {
+                W::load((), &lam[k * n..])
+            };
+            let rest_k = W::load((), &rest[k * n..]);
+            let rhs = ((len - rest_k) * minus - at * lam_k)
+                .or_zero(ok_len)
+                .or_zero(ok_w);
+            let diag = (wsum + at) * valid + (one - valid);
+            // e_k = A_{k−1,k} = −w_k·(n_{k−1}·n_k) (0 at k = 0, where n_{−1} = 0).
+            let e = wa * (n_prev[0] * nk[0] + n_prev[1] * nk[1] + n_prev[2] * nk[2]) * minus;
+            let cp = if k > 0 { e / den_prev } else { zero };
+            if k > 0 {
+                cp.store(&mut scr[(5 * (k - 1) + 3) * n..]);
+            }
+            let den = diag - e * cp;
+            let dk = (rhs - e * d_prev) / den;
+            let at_k = &mut scr[5 * k * n..];
+            nk[0].store(&mut at_k[..n]);
+            nk[1].store(&mut at_k[n..2 * n]);
+            nk[2].store(&mut at_k[2 * n..3 * n]);
+            dk.store(&mut at_k[4 * n..5 * n]);
+            (den_prev, d_prev, n_prev) = (den, dk, nk);
+            (xa, wa) = (xb, wb);
+        }
+        // Back: Δλ_k = d′_k − c′_k·Δλ_{k+1}, and particle k + 1 moved by
+        // w_{k+1}·(n_k·Δλ_k − n_{k+1}·Δλ_{k+1}) once both are known.
+        let mut dl_next = zero;
+        let mut n_next = [zero; 3];
+        for k in (0..m).rev() {
+            let at_k = &scr[5 * k * n..5 * (k + 1) * n];
+            let c = if k + 1 < m {
+                W::load((), &at_k[3 * n..4 * n])
+            } else {
+                zero
+            };
+            let dl = W::load((), &at_k[4 * n..]) - c * dl_next;
+            let nk = [
+                W::load((), &at_k[..n]),
+                W::load((), &at_k[n..2 * n]),
+                W::load((), &at_k[2 * n..3 * n]),
+            ];
+            let lp = &mut lam[k * n..(k + 1) * n];
+            let total = if j.s.first { dl } else { W::load((), lp) + dl };
+            total.store(lp);
+            let (xt, wt) = gather::<W>(ps, k + 1, x, w, &mut buf);
+            let moved = [
+                xt[0] + wt * (nk[0] * dl - n_next[0] * dl_next),
+                xt[1] + wt * (nk[1] * dl - n_next[1] * dl_next),
+                xt[2] + wt * (nk[2] * dl - n_next[2] * dl_next),
+            ];
+            scatter::<W>(ps, k + 1, x, moved, &mut buf);
+            (dl_next, n_next) = (dl, nk);
+        }
+        // Particle 0: w_0·(0 − n_0·Δλ_0).
+        let (x0, w0) = gather::<W>(ps, 0, x, w, &mut buf);
+        let moved = [
+            x0[0] + w0 * (zero - n_next[0] * dl_next),
+            x0[1] + w0 * (zero - n_next[1] * dl_next),
+            x0[2] + w0 * (zero - n_next[2] * dl_next),
+        ];
+        scatter::<W>(ps, 0, x, moved, &mut buf);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::builder::ModelBuilder;
+    use crate::model::SpringParams;
+
+    /// A rope of `m` constraints from a pin, its particles displaced.
+    fn rope(m: usize, copies: usize) -> (Model<f64>, Vec<Vec3<f64>>) {
+        let mut b = ModelBuilder::new();
+        for c in 0..copies {
+            b.rope(&crate::builder::RopeDesc {
+                name: format!("r{c}"),
+                start: [0.0, 0.0, c as f64],
+                end: [m as f64, 0.0, c as f64],
+                segments: m,
+                particle_mass: 1.0,
+                radius: 0.0,
+                stretch: SpringParams::new(1e6, 0.0),
+                bending: None,
+                pin_start: true,
+                pin_end: false,
+            })
+            .unwrap();
+        }
+        let (model, state) = b.finalize::<f64>().unwrap();
+        let mut x = state.x.clone();
+        for (i, p) in x.iter_mut().enumerate() {
+            let k = (i % (m + 1)) as f64;
+            p[1] += 0.1 * (k * 1.3).sin();
+            p[0] *= 1.0 + 0.05 * (k * 0.7).cos();
+        }
+        (model, x)
+    }
+
+    #[test]
+    fn one_solve_is_the_linearised_system_and_lanes_agree() {
+        let m = 6;
+        let (model, x0) = rope(m, 9);
+        let alpha = vec![0.0; model.springs.len()];
+        let mut ch = Chains::build(&model, &alpha);
+        assert_eq!(ch.len(), 9 * m);
+        let mut x = x0.clone();
+        let s = Solve {
+            w: &model.inv_mass,
+            inv_h2: 1.0,
+            first: true,
+        };
+        solve_all(&mut ch, &mut x, s, false);
+        // Dense reference for the first rope (particles 0..=m).
+        let w: Vec<f64> = model.inv_mass[..=m].to_vec();
+        let n: Vec<[f64; 3]> = (0..m)
+            .map(|k| {
+                let d = x0[k + 1] - x0[k];
+                let l = d.length();
+                [d[0] / l, d[1] / l, d[2] / l]
+            })
+            .collect();
+        let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+        let mut a = vec![vec![0.0; m]; m];
+        let mut r = vec![0.0; m];
+        for k in 0..m {
+            a[k][k] = w[k] + w[k + 1];
+            if k > 0 {
+                a[k][k - 1] = -w[k] * dot(n[k - 1], n[k]);
+                a[k - 1][k] = a[k][k - 1];
+            }
+            r[k] = -((x0[k + 1] - x0[k]).length() - 1.0);
+        }
+        // Gaussian elimination.
+        for i in 0..m {
+            for j in i + 1..m {
+                let f = a[j][i] / a[i][i];
+                let pivot = a[i].clone();
+                for (x, p) in a[j].iter_mut().zip(&pivot) {
+                    *x -= f * p;
+                }
+                r[j] -= f * r[i];
+            }
+        }
+        let mut dl = vec![0.0; m];
+        for i in (0..m).rev() {
+            let s: f64 = (i + 1..m).map(|c| a[i][c] * dl[c]).sum();
+            dl[i] = (r[i] - s) / a[i][i];
+        }
+        for k in 0..=m {
+            let mut want = x0[k];
+            for q in 0..3 {
+                let from_prev = if k > 0 { n[k - 1][q] * dl[k - 1] } else { 0.0 };
+                let from_next = if k < m { n[k][q] * dl[k] } else { 0.0 };
+                want[q] += w[k] * (from_prev - from_next);
+            }
+            assert!(
+                (x[k] - want).length() < 1e-12,
+                "particle {k}: {:?} vs {want:?}",
+                x[k]
+            );
+        }
+        // The ninth rope went through the one-lane path, the first eight through the lanes:
+        // identical ropes, identical bits.
+        for c in 1..9 {
+            for k in 0..=m {
+                let (p, q) = (x[k], x[c * (m + 1) + k]);
+                assert_eq!([p[0], p[1]], [q[0], q[1]], "rope {c} particle {k}");
+            }
+        }
+    }
+}
