@@ -101,6 +101,8 @@ fn spring_dict<'py, R: PyReal>(py: Python<'py>, w: &World<R>) -> PyResult<Bound<
     d.set_item("damping", column(py, &s.damping))?;
     let fam: Vec<&str> = s.family.iter().map(|f| f.name()).collect();
     d.set_item("family", fam)?;
+    let ids: Vec<i64> = (0..s.len()).map(|k| i64::from(s.id(k))).collect();
+    d.set_item("id", Array1::from(ids).into_pyarray(py))?;
     Ok(d)
 }
 
@@ -319,7 +321,9 @@ impl PyWorld {
         Ok(Array1::from_vec(p).into_pyarray(py).into_any())
     }
 
-    /// The springs: `pairs` (M, 2), `rest_length`, `stiffness`, `damping` (M,) and `family`.
+    /// The springs: `pairs` (M, 2), `rest_length`, `stiffness`, `damping` (M,), `family` and
+    /// `id` (M,), each spring's stable id: its index when the world was built, kept when
+    /// springs break (the ids of broken springs are never reused).
     #[getter]
     fn springs<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let inner = self.ensure_built()?;
@@ -335,8 +339,9 @@ impl PyWorld {
         Ok(a.into_pyarray(py).into_any())
     }
 
-    /// Springs that broke so far, in order: dicts with `step`, `t`, `a`, `b`, `strain` and
-    /// `index` (the spring's index just before it was removed).
+    /// Springs that broke so far, in order: dicts with `step`, `t`, `a`, `b`, `strain`,
+    /// `index` (the spring's index just before it was removed) and `id` (its stable id: its
+    /// index when the world was built, as `springs["id"]` gives for the springs that remain).
     #[getter]
     fn broken_springs<'py>(&mut self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
         let inner = self.ensure_built()?;
@@ -350,6 +355,7 @@ impl PyWorld {
                 d.set_item("b", b.b)?;
                 d.set_item("strain", b.strain)?;
                 d.set_item("index", b.index)?;
+                d.set_item("id", b.id)?;
                 Ok(d)
             })
             .collect()

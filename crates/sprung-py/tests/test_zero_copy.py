@@ -103,3 +103,28 @@ def test_buffer_stays_put_through_every_stage():
     w.run(steps=50, record_every=10)
     assert data_pointer(w.x) == ptr and data_pointer(x) == ptr
     np.testing.assert_array_equal(x, w.x)
+
+
+def test_springs_keep_their_ids_when_others_break():
+    # The same breaking cloth: after the tear, every spring left has its id from the build,
+    # with the ends that id had then; the broken ones have theirs, and together they are
+    # every id once.
+    w = sprung.World(integrator="symplectic_euler", dt=1e-3)
+    w.add_cloth(width=8, height=8, spacing=0.05, origin=(0, 0.3, 0), pins=[0, 7],
+                structural={"stiffness": 1000.0, "damping": 1.0, "break_strain": 0.05})
+    w.add_force(sprung.Gravity())
+    w.add_collider("sphere", center=(0.175, 0.0, 0.175), radius=0.2)
+    w.set_collisions(thickness=0.01)
+    before = w.springs
+    np.testing.assert_array_equal(before["id"], np.arange(len(before["id"])))
+    w.step(steps=600)
+    broken = w.broken_springs
+    assert len(broken) > 0, "the cloth should tear"
+    after = w.springs
+    ids = after["id"]
+    assert np.all(np.diff(ids) > 0)
+    np.testing.assert_array_equal(after["pairs"], before["pairs"][ids])
+    for b in broken:
+        assert (b["a"], b["b"]) == tuple(before["pairs"][b["id"]])
+    every = np.sort(np.concatenate([ids, [b["id"] for b in broken]]))
+    np.testing.assert_array_equal(every, np.arange(len(before["id"])))

@@ -73,6 +73,11 @@ pub struct Springs<R: Real> {
     pub limits: Vec<crate::plasticity::SpringLimits>,
     /// Rest length ℓ₀ as built, metres, for the plastic-strain cap; empty when `limits` is.
     pub rest_length0: Vec<R>,
+    /// The stable id of each spring: its index when the model was made, which it keeps when
+    /// springs before it break and are removed (ids increase with the index, and a broken
+    /// spring's id is never reused). Empty until a spring is removed: then spring `s` has
+    /// id `s`. Read it with [`Springs::id`]; [`Springs::index_of`] goes back.
+    pub id: Vec<u32>,
 }
 
 impl<R: Real> Springs<R> {
@@ -85,6 +90,19 @@ impl<R: Real> Springs<R> {
     #[must_use]
     pub fn is_empty(&self) -> bool {
         self.a.is_empty()
+    }
+    /// The stable id of spring `s` (see [`Springs::id`](Springs#structfield.id)).
+    #[must_use]
+    pub fn id(&self, s: usize) -> u32 {
+        self.id.get(s).copied().unwrap_or(s as u32)
+    }
+    /// The index now of the spring with stable id `id`, if it is still there.
+    #[must_use]
+    pub fn index_of(&self, id: u32) -> Option<usize> {
+        if self.id.is_empty() {
+            return ((id as usize) < self.len()).then_some(id as usize);
+        }
+        self.id.binary_search(&id).ok()
     }
 }
 
@@ -268,6 +286,19 @@ impl<R: Real> Model<R> {
         if !sp.limits.is_empty() || !sp.rest_length0.is_empty() {
             count("springs.limits", sp.limits.len(), "springs", m)?;
             count("springs.rest_length0", sp.rest_length0.len(), "springs", m)?;
+        }
+        if !sp.id.is_empty() {
+            count("springs.id", sp.id.len(), "springs", m)?;
+            if let Some(s) = (1..m).find(|&s| sp.id[s] <= sp.id[s - 1]) {
+                return Err(Error::invalid(
+                    format!("spring {s} id"),
+                    format!(
+                        "ids must increase with the index, got {} after {}",
+                        sp.id[s],
+                        sp.id[s - 1]
+                    ),
+                ));
+            }
         }
         let bad = |what: String, allowed: &str, x: R| {
             Err(Error::invalid(what, format!("must be {allowed}, got {x}")))

@@ -134,6 +134,8 @@ pub struct BrokenSpring {
     pub strain: f64,
     /// Its index in `Model::springs` just before it was removed.
     pub index: usize,
+    /// Its stable id (`Springs::id`): its index when the model was made.
+    pub id: u32,
 }
 
 /// Length and strain of spring `s`; strain 0 for rest length 0.
@@ -255,6 +257,10 @@ pub(crate) fn remove_springs<R: Real>(model: &mut Model<R>, broken: &[usize]) {
     retain_by_index(&mut sp.family, &gone);
     retain_by_index(&mut sp.limits, &gone);
     retain_by_index(&mut sp.rest_length0, &gone);
+    if sp.id.is_empty() {
+        sp.id = (0..n as u32).collect();
+    }
+    retain_by_index(&mut sp.id, &gone);
     // Triangles losing an edge.
     let has = |i: u32, j: u32| edges.binary_search(&(i.min(j), i.max(j))).is_ok();
     let tgone: Vec<bool> = model

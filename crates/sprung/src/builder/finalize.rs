@@ -134,6 +134,7 @@ impl ModelBuilder {
             family: self.spring_family,
             limits: Vec::new(),
             rest_length0: Vec::new(),
+            id: Vec::new(),
         };
         (springs.limits, springs.rest_length0) =
             crate::plasticity::pack_limits(s_count, &self.spring_limits, &springs.rest_length);

@@ -22,7 +22,10 @@ impl<R: Real> World<R> {
     pub fn state(&self) -> &State<R> {
         &self.state
     }
-    /// Positions, metres.
+    /// Positions, metres. The buffer is never reallocated once the world is made: every
+    /// step, teleport and restore writes it in place (a particle count never changes), so a
+    /// pointer to it, as Python's zero-copy `World.x` holds, stays valid as long as the
+    /// world does.
     #[must_use]
     pub fn positions(&self) -> &[Vec3<R>] {
         &self.state.x

@@ -466,6 +466,7 @@ impl<R: Real> World<R> {
                     b,
                     strain,
                     index: s,
+                    id: sp.id(s),
                 });
                 self.energy.dissipated += e;
             }

@@ -130,6 +130,7 @@ impl<R: Real> World<R> {
             w.f64(l.break_strain);
         }
         w.reals(&sp.rest_length0);
+        w.u32s(&sp.id);
         w.len(m.triangles.len());
         for t in &m.triangles {
             t.iter().for_each(|&c| w.u32(c));
@@ -306,6 +307,7 @@ impl<R: Real> World<R> {
             })
             .collect::<Result<Vec<_>>>()?;
         sp.rest_length0 = r.reals("built rest lengths")?;
+        sp.id = r.u32s("spring ids")?;
         let k = r.len("triangles", 12)?;
         model.triangles = (0..k)
             .map(|_| {

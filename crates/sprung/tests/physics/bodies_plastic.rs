@@ -140,60 +140,67 @@ fn a_bar_bent_past_yield_stays_bent() {
 /// (step, a, b) of each broken spring; springs and triangles left; strains at breaking.
 type Torn = (Vec<(u64, u32, u32)>, usize, usize, Vec<f64>);
 
-/// A 16 × 8 cloth whose left and right columns are pulled apart at 0.5 m/s each.
+/// A 16 × 8 cloth whose left and right columns are pulled apart at 0.5 m/s each, and its
+/// structural springs break at 25 % strain, its shear ones at 35 %.
+fn tearing_cloth() -> World<f64> {
+    let (wd, ht) = (16, 8);
+    let p = SpringParams::new(500.0, 0.2);
+    let d = ClothDesc {
+        name: "cloth".into(),
+        origin: [0.0, 1.0, 0.0],
+        u: [1.0, 0.0, 0.0],
+        v: [0.0, -1.0, 0.0],
+        width: wd,
+        height: ht,
+        spacing: 0.05,
+        particle_mass: 0.01,
+        radius: 0.01,
+        structural: p,
+        shear: Some(SpringParams::new(200.0, 0.1)),
+        bending: None,
+        pins: Vec::new(),
+    };
+    let mut b = ModelBuilder::new();
+    let h = b.cloth(&d).unwrap();
+    b.set_spring_limits(
+        h.springs.clone(),
+        Some(SpringFamily::Structural),
+        SpringLimits::breaking(0.25),
+    )
+    .unwrap();
+    b.set_spring_limits(
+        h.springs.clone(),
+        Some(SpringFamily::Shear),
+        SpringLimits::breaking(0.35),
+    )
+    .unwrap();
+    let (model, state) = b.finalize::<f64>().unwrap();
+    let mut w = World::new(model, state, IntegratorKind::VelocityVerlet, 5e-4).unwrap();
+    for j in 0..ht {
+        // A slight slant, so that the tear starts somewhere definite.
+        let pull = 0.5 + 0.02 * j as f64;
+        w.attach(Attachment::path(
+            j * wd,
+            vec![(0.0, [0.0; 3]), (1.0, [-pull, 0.0, 0.0])],
+        ))
+        .unwrap();
+        w.attach(Attachment::path(
+            j * wd + wd - 1,
+            vec![(0.0, [0.0; 3]), (1.0, [pull, 0.0, 0.0])],
+        ))
+        .unwrap();
+    }
+    w
+}
+
+/// [`tearing_cloth`] after 1200 steps on `threads` threads.
 fn torn_cloth(threads: usize) -> Torn {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
         .unwrap();
     pool.install(|| {
-        let (wd, ht) = (16, 8);
-        let p = SpringParams::new(500.0, 0.2);
-        let d = ClothDesc {
-            name: "cloth".into(),
-            origin: [0.0, 1.0, 0.0],
-            u: [1.0, 0.0, 0.0],
-            v: [0.0, -1.0, 0.0],
-            width: wd,
-            height: ht,
-            spacing: 0.05,
-            particle_mass: 0.01,
-            radius: 0.01,
-            structural: p,
-            shear: Some(SpringParams::new(200.0, 0.1)),
-            bending: None,
-            pins: Vec::new(),
-        };
-        let mut b = ModelBuilder::new();
-        let h = b.cloth(&d).unwrap();
-        b.set_spring_limits(
-            h.springs.clone(),
-            Some(SpringFamily::Structural),
-            SpringLimits::breaking(0.25),
-        )
-        .unwrap();
-        b.set_spring_limits(
-            h.springs.clone(),
-            Some(SpringFamily::Shear),
-            SpringLimits::breaking(0.35),
-        )
-        .unwrap();
-        let (model, state) = b.finalize::<f64>().unwrap();
-        let mut w = World::new(model, state, IntegratorKind::VelocityVerlet, 5e-4).unwrap();
-        for j in 0..ht {
-            // A slight slant, so that the tear starts somewhere definite.
-            let pull = 0.5 + 0.02 * j as f64;
-            w.attach(Attachment::path(
-                j * wd,
-                vec![(0.0, [0.0; 3]), (1.0, [-pull, 0.0, 0.0])],
-            ))
-            .unwrap();
-            w.attach(Attachment::path(
-                j * wd + wd - 1,
-                vec![(0.0, [0.0; 3]), (1.0, [pull, 0.0, 0.0])],
-            ))
-            .unwrap();
-        }
+        let mut w = tearing_cloth();
         w.step_n(1200).unwrap();
         let broken = w
             .broken_springs()
@@ -235,4 +242,54 @@ fn a_cloth_pulled_apart_tears_the_same_way_every_time() {
     assert_eq!(broken, two.0, "two threads broke other springs");
     assert_eq!((springs, triangles), (two.1, two.2));
     eprintln!("{} springs broke, {triangles} triangles left", broken.len());
+}
+
+#[test]
+fn springs_keep_their_ids_when_others_break() {
+    let mut w = tearing_cloth();
+    let sp = &w.model().springs;
+    let ends: Vec<(u32, u32)> = sp.a.iter().copied().zip(sp.b.iter().copied()).collect();
+    assert!(
+        sp.id.is_empty(),
+        "no spring removed yet: ids are the indices"
+    );
+    assert_eq!((sp.id(7), sp.index_of(7)), (7, Some(7)));
+    w.step_n(1200).unwrap();
+    let broken = w.broken_springs().to_vec();
+    assert!(
+        broken.len() > 10,
+        "the cloth should tear ({} broke)",
+        broken.len()
+    );
+    let sp = &w.model().springs;
+    // Every spring left has the ends its id had when the world was made, and back.
+    for s in 0..sp.len() {
+        let id = sp.id(s);
+        assert_eq!((sp.a[s], sp.b[s]), ends[id as usize], "spring {s}, id {id}");
+        assert_eq!(sp.index_of(id), Some(s));
+    }
+    // A broken spring's id is the one it was made with, and is gone.
+    for b in &broken {
+        assert_eq!((b.a, b.b), ends[b.id as usize], "broken spring id {}", b.id);
+        assert_eq!(sp.index_of(b.id), None, "id {} is still there", b.id);
+    }
+    // The ids left and the broken ones are every id once.
+    let mut all: Vec<u32> = (0..sp.len()).map(|s| sp.id(s)).collect();
+    all.extend(broken.iter().map(|b| b.id));
+    all.sort_unstable();
+    assert_eq!(all, (0..ends.len() as u32).collect::<Vec<_>>());
+    // A snapshot keeps them.
+    let ids = sp.id.clone();
+    let snap = w.snapshot();
+    let mut again = tearing_cloth();
+    again.restore(&snap).unwrap();
+    assert_eq!(again.model().springs.id, ids);
+    assert_eq!(
+        again
+            .broken_springs()
+            .iter()
+            .map(|b| b.id)
+            .collect::<Vec<_>>(),
+        broken.iter().map(|b| b.id).collect::<Vec<_>>()
+    );
 }

@@ -126,6 +126,31 @@ fn other_changes_world_new_refuses() {
     }
 }
 
+#[test]
+fn spring_ids_must_be_one_per_spring_and_increase() {
+    let mut sp = springs(vec![0, 1], vec![1, 2]);
+    sp.id = vec![4];
+    assert_eq!(
+        parts(sp.clone()).unwrap_err().to_string(),
+        "model: springs.id has 1 entries but there are 2 springs (one entry each)"
+    );
+    sp.id = vec![4, 4];
+    assert_eq!(
+        parts(sp.clone()).unwrap_err().to_string(),
+        "spring 1 id: ids must increase with the index, got 4 after 4"
+    );
+    sp.id = vec![3, 9];
+    let m = parts(sp).unwrap();
+    assert_eq!(
+        (
+            m.springs.id(1),
+            m.springs.index_of(9),
+            m.springs.index_of(4)
+        ),
+        (9, Some(1), None)
+    );
+}
+
 fn springs(a: Vec<u32>, b: Vec<u32>) -> Springs<f64> {
     let m = a.len();
     Springs {
@@ -137,6 +162,7 @@ fn springs(a: Vec<u32>, b: Vec<u32>) -> Springs<f64> {
         family: vec![SpringFamily::Custom; m],
         limits: Vec::new(),
         rest_length0: Vec::new(),
+        id: Vec::new(),
     }
 }
 

@@ -42,6 +42,7 @@ impl<R: Real> PostStep<R> {
             w.u32(b.b);
             w.f64(b.strain);
             w.len(b.index);
+            w.u32(b.id);
         }
     }
 
@@ -78,7 +79,7 @@ impl<R: Real> PostStep<R> {
             .collect::<Result<Vec<_>>>()?;
         let cluster_dissipated = r.f64("cluster energy")?;
         let contact_dissipated = r.f64("contact energy")?;
-        let n = r.len("broken springs", 40)?;
+        let n = r.len("broken springs", 44)?;
         let broken = (0..n)
             .map(|_| {
                 Ok(BrokenSpring {
@@ -88,6 +89,7 @@ impl<R: Real> PostStep<R> {
                     b: r.u32("broken spring")?,
                     strain: r.f64("broken spring")?,
                     index: r.u64("broken spring")? as usize,
+                    id: r.u32("broken spring")?,
                 })
             })
             .collect::<Result<Vec<_>>>()?;
