@@ -36,8 +36,9 @@ struct Cli {
 #[derive(clap::Args, Clone, Debug, Default)]
 pub struct Overrides {
     /// Integrator (every name `IntegratorKind` knows; the help lists them).
-    #[arg(long, help = format!("Integrator: {}", sprung::IntegratorKind::names().join(", ")))]
-    pub integrator: Option<String>,
+    #[arg(long, value_parser = choice::<sprung::IntegratorKind>,
+          help = format!("Integrator: {}", sprung::IntegratorKind::names().join(", ")))]
+    pub integrator: Option<sprung::IntegratorKind>,
     /// Time step, seconds (the duration is kept).
     #[arg(long, allow_negative_numbers = true)]
     pub dt: Option<f64>,

@@ -84,7 +84,7 @@ pub fn run(
     let mut refused = Vec::new();
     for kind in kinds {
         let mut over = o.clone();
-        over.integrator = Some(kind.name().to_string());
+        over.integrator = Some(kind);
         // An integrator the scene cannot run (the stability check refuses an explicit one
         // on stiff springs) is a row of its own; the others still run.
         let run = resolve(&scene, &over).and_then(|plan| execute(&scene, &plan, quiet));

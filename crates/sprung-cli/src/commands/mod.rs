@@ -100,10 +100,7 @@ pub struct Resolved {
 
 pub fn resolve(scene: &Scene, o: &Overrides) -> Result<Resolved, String> {
     let sim = &scene.simulation;
-    let integrator = match &o.integrator {
-        Some(name) => IntegratorKind::from_name(name).map_err(|e| format!("--integrator: {e}"))?,
-        None => sim.integrator,
-    };
+    let integrator = o.integrator.unwrap_or(sim.integrator);
     let dt = o.dt.unwrap_or(sim.dt);
     if !(dt.is_finite() && dt > 0.0) {
         return Err(format!(

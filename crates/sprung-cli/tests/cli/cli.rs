@@ -216,10 +216,14 @@ fn bad_command_line_values_are_clear_errors() {
         "--out",
         "/tmp/never",
     ]);
-    assert_eq!(o.status.code(), Some(1));
+    // A usage error (clap's exit status 2), naming the option and every integrator.
+    assert_eq!(o.status.code(), Some(2));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
-        err.contains("unknown integrator 'midpoint'") && err.contains("velocity_verlet"),
+        err.contains(&format!(
+            "invalid value 'midpoint' for '--integrator <INTEGRATOR>': unknown integrator 'midpoint'; expected one of: {}",
+            sprung::IntegratorKind::names().join(", ")
+        )),
         "{err}"
     );
 
