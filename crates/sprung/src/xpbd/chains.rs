@@ -66,6 +66,9 @@ pub(crate) struct Chains<R: Real> {
     lambda: Vec<R>,
     /// Per constraint: n (3), the elimination's c′ and d′.
     scratch: Vec<R>,
+    /// One more than the largest particle index of any chain (checked against the
+    /// positions at every solve, in place of every index).
+    bound: usize,
 }
 
 impl<R: Real> Chains<R> {
@@ -115,6 +118,12 @@ impl<R: Real> Chains<R> {
         }
         out.lambda = vec![R::zero(); out.spring.len()];
         out.scratch = vec![R::zero(); 5 * out.spring.len()];
+        out.bound = out
+            .particles
+            .iter()
+            .map(|&p| p as usize + 1)
+            .max()
+            .unwrap_or(0);
         out
     }
 
@@ -188,10 +197,7 @@ pub(super) struct Solve<'a, R: Real> {
 pub(super) fn solve_all<R: Real>(ch: &mut Chains<R>, x: &mut [Vec3<R>], s: Solve<R>, par: bool) {
     use rayon::prelude::*;
     assert_eq!(x.len(), s.w.len(), "one inverse mass per particle");
-    assert!(
-        ch.particles.iter().all(|&p| (p as usize) < x.len()),
-        "chain particles are particles"
-    );
+    assert!(ch.bound <= x.len(), "chain particles are particles");
     let xs = Shared(crate::integrators::flat_mut::<R>(x).as_mut_ptr());
     let lam = Shared(ch.lambda.as_mut_ptr());
     let scr = Shared(ch.scratch.as_mut_ptr());
