@@ -374,9 +374,19 @@ impl<R: Real> crate::simd::Job for Chunk<'_, R> {
 
 /// Runs `f(start, end)` over `0..len` cut into chunks of [`TASK`], in parallel when `par`.
 fn for_chunks(par: bool, len: usize, f: impl Fn(usize, usize) + Sync + Send) {
+    for_chunks_of(TASK, par, len, f);
+}
+
+/// Runs `f(start, end)` over `0..len` cut into chunks of `size`, in parallel when `par`.
+pub(super) fn for_chunks_of(
+    size: usize,
+    par: bool,
+    len: usize,
+    f: impl Fn(usize, usize) + Sync + Send,
+) {
     use rayon::prelude::*;
-    let chunks = len.div_ceil(TASK);
-    let run = |c: usize| f(c * TASK, ((c + 1) * TASK).min(len));
+    let chunks = len.div_ceil(size);
+    let run = |c: usize| f(c * size, ((c + 1) * size).min(len));
     if par && chunks > 1 {
         (0..chunks).into_par_iter().for_each(run);
     } else {

@@ -36,3 +36,4 @@ mod springs;
 mod stability;
 mod verlet_dt;
 mod xpbd;
+mod xpbd_chains;

@@ -11,7 +11,7 @@ use sprung::{
     VelocityDamping, World, XpbdSettings,
 };
 
-const G: f64 = 9.81;
+pub(super) const G: f64 = 9.81;
 
 /// A rope of `segments` pinned at its start, horizontal along x, 1 m long, particles of
 /// `mass`, the last one `end_mass`, neighbour springs of stiffness `k`, with gravity.
@@ -60,7 +60,10 @@ fn max_strain<R: Real>(w: &World<R>) -> f64 {
 }
 
 /// The largest |L − ℓ|/ℓ over the springs of the families `keep` accepts.
-fn max_strain_of<R: Real>(w: &World<R>, keep: impl Fn(sprung::SpringFamily) -> bool) -> f64 {
+pub(super) fn max_strain_of<R: Real>(
+    w: &World<R>,
+    keep: impl Fn(sprung::SpringFamily) -> bool,
+) -> f64 {
     let sp = &w.model().springs;
     let x = w.positions();
     (0..sp.len())
@@ -82,7 +85,7 @@ fn inextensible_rope<R: Real>(tethers: bool) -> f64 {
 }
 
 /// As [`inextensible_rope`], with `substeps` and chains on or off.
-fn inextensible_rope_at<R: Real>(substeps: u32, tethers: bool, chains: bool) -> f64 {
+pub(super) fn inextensible_rope_at<R: Real>(substeps: u32, tethers: bool, chains: bool) -> f64 {
     let mut b = ModelBuilder::new();
     b.rope(&RopeDesc {
         name: "rope".into(),
@@ -142,7 +145,7 @@ fn hanging_stretch(iterations: u32, alpha: f64) -> f64 {
 }
 
 /// As [`hanging_stretch`], with chains on or off.
-fn hanging_stretch_with(iterations: u32, alpha: f64, chains: bool) -> f64 {
+pub(super) fn hanging_stretch_with(iterations: u32, alpha: f64, chains: bool) -> f64 {
     let segments = 10;
     let mut b = ModelBuilder::new();
     b.rope(&RopeDesc {
@@ -258,7 +261,7 @@ fn cloth<R: Real>(side: usize, s: XpbdSettings) -> World<R> {
 }
 
 /// As [`cloth`], with these structural, shear and bending springs and pins.
-fn cloth_of<R: Real>(
+pub(super) fn cloth_of<R: Real>(
     side: usize,
     s: XpbdSettings,
     [structural, shear, bending]: [SpringParams; 3],
@@ -288,7 +291,7 @@ fn cloth_of<R: Real>(
     w
 }
 
-fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
+pub(super) fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
     rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
@@ -368,7 +371,7 @@ fn rope_books(substeps: u32) -> (f64, f64) {
 }
 
 /// As [`rope_books`], with chains on or off.
-fn rope_books_with(substeps: u32, chains: bool) -> (f64, f64) {
+pub(super) fn rope_books_with(substeps: u32, chains: bool) -> (f64, f64) {
     let mut w = rope::<f64>(10, 0.1, 0.1, 1000.0, 1.0 / 60.0);
     let mut s = settings(substeps, 1, None, 10);
     s.chains = chains;
@@ -498,84 +501,4 @@ fn long_range_limits_keep_a_spinning_cloth_from_stretching() {
         with < 0.08 && without > 4.0 * with,
         "largest strain {with} with the limits, {without} without"
     );
-}
-
-// Chains solved directly (src/xpbd/chains.rs, physics.md §2.12).
-
-#[test]
-fn chains_keep_an_inextensible_rope_at_its_length_with_two_substeps() {
-    // One tridiagonal solve per chain carries the end mass's weight to the pin within the
-    // substep: two substeps at 60 Hz hold the 100:1 rope within 0.1 %, where the projection
-    // one constraint at a time stretches it by far more even with twenty.
-    let chains = inextensible_rope_at::<f64>(2, false, true);
-    assert!(chains < 1e-3, "with chains a segment strained {chains}");
-    let one_by_one = inextensible_rope_at::<f64>(20, false, false);
-    assert!(
-        one_by_one > 30.0 * chains.max(1e-6),
-        "strain {one_by_one} one by one at 20 substeps, {chains} with chains at 2"
-    );
-    let f32 = inextensible_rope_at::<f32>(2, false, true);
-    assert!(f32 < 1e-3, "f32: with chains a segment strained {f32}");
-}
-
-#[test]
-fn a_compliant_chain_hangs_at_the_closed_form_stretch() {
-    let alpha = 1e-3;
-    let exact = alpha * 0.1 * G * 55.0;
-    let five = hanging_stretch_with(5, alpha, true);
-    let fifty = hanging_stretch_with(50, alpha, true);
-    for (it, got) in [(5, five), (50, fifty)] {
-        assert!(
-            ((got - exact) / exact).abs() < 0.05,
-            "stretch {got} at {it} iterations with chains, closed form {exact}"
-        );
-    }
-}
-
-#[test]
-fn energy_books_hold_with_chains() {
-    let (d, b) = rope_books_with(8, true);
-    assert!(d > 0.0, "dissipated {d}");
-    assert!(b.abs() < 1e-9, "balance {b}");
-}
-
-/// A stiff cloth (no spring damping, so that its rows and columns are chains) of 130²,
-/// chains and tethers on: its positions' bits after a few steps.
-fn chain_cloth_bits<R: Real>() -> Vec<u64> {
-    let side = 130;
-    let rigid = SpringParams::new(1e6, 0.0);
-    let s = XpbdSettings {
-        substeps: 6,
-        iterations: 1,
-        tethers: true,
-        chains: true,
-        compliance: Vec::new(),
-    };
-    let bending = SpringParams::new(100.0, 0.0);
-    let mut w = cloth_of::<R>(
-        side,
-        s,
-        [rigid, rigid, bending],
-        vec![(0, 0), (side - 1, 0)],
-    );
-    w.step_n(5).unwrap();
-    // Every structural spring is in a chain: 2·n·(n − 1).
-    assert_eq!(w.xpbd_chain_constraints(), 2 * side * (side - 1));
-    let strain = max_strain_of(&w, |f| f == sprung::SpringFamily::Structural);
-    assert!(strain < 0.02, "structural strain {strain}");
-    w.positions()
-        .iter()
-        .flat_map(|p| p.to_array())
-        .map(|c| c.as_f64().to_bits())
-        .collect()
-}
-
-#[test]
-fn chains_give_the_same_bits_for_one_and_two_threads() {
-    let one = in_pool(1, chain_cloth_bits::<f64>);
-    let two = in_pool(2, chain_cloth_bits::<f64>);
-    assert!(one == two, "f64: 1 and 2 threads differ");
-    let one = in_pool(1, chain_cloth_bits::<f32>);
-    let two = in_pool(2, chain_cloth_bits::<f32>);
-    assert!(one == two, "f32: 1 and 2 threads differ");
 }
