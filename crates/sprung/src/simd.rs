@@ -121,6 +121,9 @@ pub(crate) trait Wide:
     fn splat(isa: Self::Isa, r: Self::R) -> Self;
     /// Lane q from `s[q]`, q < LANES. Panics when `s` is shorter.
     fn load(isa: Self::Isa, s: &[Self::R]) -> Self;
+    /// Lane q is `f(q)`, q < LANES, built in registers (for values gathered from scattered
+    /// places: a whole-register load of lanes just stored one by one waits for the stores).
+    fn from_fn(isa: Self::Isa, f: impl FnMut(usize) -> Self::R) -> Self;
     /// The `LANES` xyz vectors of `s[..3 · LANES]` as three values in a layout of the type's
     /// own: lanes hold components, the same component at the same place whatever the data,
     /// so values loaded so can be added and subtracted before [`split3`](Wide::split3). Panics
@@ -138,6 +141,10 @@ pub(crate) trait Wide:
     fn sqrt(self) -> Self;
     /// `self > o` (ordered: false where either is NaN).
     fn gt(self, o: Self) -> Self::Mask;
+    /// `self != o` (unordered: true where either is NaN, as `!=` of the scalars).
+    fn ne(self, o: Self) -> Self::Mask;
+    /// `a` where `m`, else `b`.
+    fn select(m: Self::Mask, a: Self, b: Self) -> Self;
     /// `self` where `m`, else `+0`.
     #[must_use]
     fn or_zero(self, m: Self::Mask) -> Self;
@@ -184,6 +191,10 @@ impl<R: Real, const N: usize> Wide for Lanes<R, N> {
         Lanes(s[..N].try_into().expect("N lanes"))
     }
     #[inline(always)]
+    fn from_fn((): (), f: impl FnMut(usize) -> R) -> Self {
+        Lanes(std::array::from_fn(f))
+    }
+    #[inline(always)]
     fn load3((): (), s: &[R]) -> [Self; 3] {
         let s = &s[..3 * N];
         [0, 1, 2].map(|r| Self::load((), &s[r * N..]))
@@ -220,6 +231,14 @@ impl<R: Real, const N: usize> Wide for Lanes<R, N> {
     #[inline(always)]
     fn gt(self, o: Self) -> [bool; N] {
         std::array::from_fn(|q| self.0[q] > o.0[q])
+    }
+    #[inline(always)]
+    fn ne(self, o: Self) -> [bool; N] {
+        std::array::from_fn(|q| self.0[q] != o.0[q])
+    }
+    #[inline(always)]
+    fn select(m: [bool; N], a: Self, b: Self) -> Self {
+        Lanes(std::array::from_fn(|q| if m[q] { a.0[q] } else { b.0[q] }))
     }
     #[inline(always)]
     fn or_zero(self, m: [bool; N]) -> Self {

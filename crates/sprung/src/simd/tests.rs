@@ -87,7 +87,28 @@ fn check_wide<W: Wide>(isa: W::Isa, seed: u64) {
         &|_, _| W::R::lit(0.3),
         "splat",
     );
+    check(
+        W::select(wa.ne(wb), wb, wa),
+        &|x, y| if x != y { y } else { x },
+        "select by !=",
+    );
+    let mut at = 0;
+    check(
+        W::from_fn(isa, |q| {
+            assert_eq!(q, at, "lanes built in order");
+            at += 1;
+            b[q]
+        }),
+        &|_, y| y,
+        "from_fn",
+    );
+    assert_eq!(at, n, "from_fn calls f once per lane");
     let nan = W::splat(isa, W::R::nan());
+    check(
+        W::select(nan.ne(nan), wa, wb),
+        &|x, _| x,
+        "NaN != NaN is true",
+    );
     check(
         wa.or_zero(nan.gt(wb)),
         &|_, _| W::R::zero(),

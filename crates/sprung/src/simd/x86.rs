@@ -151,6 +151,16 @@ impl Wide for Avx2F32 {
         // SAFETY: AVX2 (the token); s holds the eight f32 read.
         unsafe { Self(_mm256_loadu_ps(s.as_ptr())) }
     }
+    #[inline(always)]
+    fn from_fn(_: Avx2, mut f: impl FnMut(usize) -> f32) -> Self {
+        let v = [f(0), f(1), f(2), f(3), f(4), f(5), f(6), f(7)];
+        // SAFETY: AVX2 (the token).
+        unsafe {
+            Self(_mm256_setr_ps(
+                v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7],
+            ))
+        }
+    }
     /// Eight particles' 24 components as three registers whose low halves hold particles
     /// 0..4 and high halves 4..8: [x0 y0 z0 x1 | x4 y4 z4 x5], [y1 z1 x2 y2 | y5 z5 x6 y6],
     /// [z2 x3 y3 z3 | z6 x7 y7 z7]. Loading them so takes no shuffles.
@@ -217,6 +227,16 @@ impl Wide for Avx2F32 {
     fn gt(self, o: Self) -> __m256 {
         // SAFETY: AVX2 (a value of this type exists).
         unsafe { _mm256_cmp_ps::<_CMP_GT_OQ>(self.0, o.0) }
+    }
+    #[inline(always)]
+    fn ne(self, o: Self) -> __m256 {
+        // SAFETY: AVX2 (a value of this type exists).
+        unsafe { _mm256_cmp_ps::<_CMP_NEQ_UQ>(self.0, o.0) }
+    }
+    #[inline(always)]
+    fn select(m: __m256, a: Self, b: Self) -> Self {
+        // SAFETY: AVX2 (values of this type exist).
+        unsafe { Self(_mm256_blendv_ps(b.0, a.0, m)) }
     }
     #[inline(always)]
     fn or_zero(self, m: __m256) -> Self {
@@ -337,6 +357,17 @@ impl Wide for Avx512F32 {
         // SAFETY: AVX-512F (the token); s holds the sixteen f32 read.
         unsafe { Self(_mm512_loadu_ps(s.as_ptr())) }
     }
+    #[inline(always)]
+    fn from_fn(_: Avx512, mut f: impl FnMut(usize) -> f32) -> Self {
+        let v: [f32; 16] = std::array::from_fn(&mut f);
+        // SAFETY: AVX-512F (the token).
+        unsafe {
+            Self(_mm512_setr_ps(
+                v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8], v[9], v[10], v[11], v[12],
+                v[13], v[14], v[15],
+            ))
+        }
+    }
     /// Sixteen particles' 48 components as they lie, three registers of sixteen.
     #[inline(always)]
     fn load3(_: Avx512, s: &[f32]) -> [Self; 3] {
@@ -394,6 +425,16 @@ impl Wide for Avx512F32 {
         unsafe { _mm512_cmp_ps_mask::<_CMP_GT_OQ>(self.0, o.0) }
     }
     #[inline(always)]
+    fn ne(self, o: Self) -> __mmask16 {
+        // SAFETY: AVX-512F (a value of this type exists).
+        unsafe { _mm512_cmp_ps_mask::<_CMP_NEQ_UQ>(self.0, o.0) }
+    }
+    #[inline(always)]
+    fn select(m: __mmask16, a: Self, b: Self) -> Self {
+        // SAFETY: AVX-512F (values of this type exist).
+        unsafe { Self(_mm512_mask_blend_ps(m, b.0, a.0)) }
+    }
+    #[inline(always)]
     fn or_zero(self, m: __mmask16) -> Self {
         // SAFETY: AVX-512F (a value of this type exists).
         unsafe { Self(_mm512_maskz_mov_ps(m, self.0)) }
@@ -436,6 +477,16 @@ impl Wide for Avx512F64 {
         let s = &s[..8];
         // SAFETY: AVX-512F (the token); s holds the eight f64 read.
         unsafe { Self(_mm512_loadu_pd(s.as_ptr())) }
+    }
+    #[inline(always)]
+    fn from_fn(_: Avx512, mut f: impl FnMut(usize) -> f64) -> Self {
+        let v = [f(0), f(1), f(2), f(3), f(4), f(5), f(6), f(7)];
+        // SAFETY: AVX-512F (the token).
+        unsafe {
+            Self(_mm512_setr_pd(
+                v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7],
+            ))
+        }
     }
     /// Eight particles' 24 components as they lie, three registers of eight.
     #[inline(always)]
@@ -492,6 +543,16 @@ impl Wide for Avx512F64 {
     fn gt(self, o: Self) -> __mmask8 {
         // SAFETY: AVX-512F (a value of this type exists).
         unsafe { _mm512_cmp_pd_mask::<_CMP_GT_OQ>(self.0, o.0) }
+    }
+    #[inline(always)]
+    fn ne(self, o: Self) -> __mmask8 {
+        // SAFETY: AVX-512F (a value of this type exists).
+        unsafe { _mm512_cmp_pd_mask::<_CMP_NEQ_UQ>(self.0, o.0) }
+    }
+    #[inline(always)]
+    fn select(m: __mmask8, a: Self, b: Self) -> Self {
+        // SAFETY: AVX-512F (values of this type exist).
+        unsafe { Self(_mm512_mask_blend_pd(m, b.0, a.0)) }
     }
     #[inline(always)]
     fn or_zero(self, m: __mmask8) -> Self {

@@ -20,14 +20,16 @@
 //! Layout: chains of equal length are solved [`LANES`] at a time, one per lane, with the
 //! operations written once over [`Wide`] (the rest one by one through the same code with one
 //! lane), so every lane gives the bits of the one-lane solve. Per group the particle indices,
-//! rest lengths, compliances and multipliers are stored step by step (`k·lanes + lane`). The
+//! rest lengths, compliances and multipliers are stored step by step (`k·lanes + lane`). A
+//! group whose lanes are consecutive particles at every step (a cloth's columns, side by
+//! side) loads and stores its positions as whole registers; the others gather them. The
 //! chains of one direction (rows, ropes and strands; columns) share no particle, so their
 //! groups run in parallel, in fixed tasks, with the same bits for any thread count.
 
 use crate::model::Model;
 use crate::parallel;
-use crate::real::{Real, Vec3, Vector3};
-use crate::simd::{Lanes, Wide};
+use crate::real::{Precision, Real, Vec3, Vector3};
+use crate::simd::{Lanes, Simd, Wide};
 
 use super::project::Shared;
 
@@ -48,6 +50,8 @@ pub(crate) struct Group {
     p: usize,
     /// Its constraints: `k..k + m·lanes`, step by step.
     k: usize,
+    /// Whether the lanes of every step are consecutive particles.
+    consecutive: bool,
 }
 
 /// The chains of a model, by direction.
@@ -135,15 +139,22 @@ impl<R: Real> Chains<R> {
         sp: &crate::model::Springs<R>,
         alpha: &[f64],
     ) {
-        self.groups.push(Group {
-            lanes: which.len(),
-            m,
-            p: self.particles.len(),
-            k: self.spring.len(),
-        });
+        let p = self.particles.len();
         for t in 0..=m {
             self.particles.extend(which.iter().map(|&r| runs[r].0[t]));
         }
+        let consecutive = self.particles[p..].chunks(which.len()).all(|step| {
+            step.iter()
+                .enumerate()
+                .all(|(l, &q)| q as usize == step[0] as usize + l)
+        });
+        self.groups.push(Group {
+            lanes: which.len(),
+            m,
+            p,
+            k: self.spring.len(),
+            consecutive,
+        });
         for k in 0..m {
             for &r in which {
                 let s = runs[r].1[k];
@@ -231,51 +242,98 @@ struct Job<'a, R: Real> {
 impl<R: Real> crate::simd::Job for Job<'_, R> {
     type Out = ();
     #[inline(always)]
-    fn run<S: crate::simd::Simd>(self, _: S) {
+    fn run<S: Simd>(self, s: S) {
         // SAFETY: the group's particles are particles (checked in `solve_all`), its
         // constraint range is its own, and no other task touches its particles.
         unsafe {
-            if self.g.lanes == LANES {
-                solve_group::<Lanes<R, LANES>>(&self);
-            } else {
-                solve_group::<Lanes<R, 1>>(&self);
+            match R::PRECISION {
+                Precision::F32 => self.solve::<f32, S::F32x8>(s.f32x8()),
+                Precision::F64 => self.solve::<f64, S::F64>(s.f64()),
             }
         }
     }
 }
 
+impl<R: Real> Job<'_, R> {
+    /// The solve in precision `T`, which is `R` (chosen by its precision), eight lanes at a
+    /// time in `W` or one at a time.
+    ///
+    /// # Safety
+    /// As [`solve_group`].
+    #[inline(always)]
+    unsafe fn solve<T: Real, W: Wide<R = T>>(&self, isa: W::Isa) {
+        let (g, ch) = (self.g, self.ch);
+        let (m, n) = (g.m, g.lanes);
+        fn cast<R: Real, T: Real>(v: &[R]) -> &[T] {
+            bytemuck::cast_slice(v)
+        }
+        let f = Flat {
+            ps: &ch.particles[g.p..g.p + (m + 1) * n],
+            rest: cast(&ch.rest[g.k..g.k + m * n]),
+            alpha: cast(&ch.alpha[g.k..g.k + m * n]),
+            w: cast(self.s.w).as_ptr(),
+            x: self.x.get().cast::<T>(),
+            // SAFETY: the group's constraints index λ (one each) and the scratch (five).
+            lambda: unsafe { self.lambda.get().add(g.k).cast::<T>() },
+            scratch: unsafe { self.scratch.get().add(5 * g.k).cast::<T>() },
+            inv_h2: bytemuck::cast::<R, T>(self.s.inv_h2),
+            first: self.s.first,
+            m,
+            consecutive: g.consecutive,
+        };
+        // SAFETY: the caller's contract.
+        unsafe {
+            if n == LANES {
+                assert_eq!(W::LANES, LANES, "eight lanes");
+                solve_group::<W>(isa, &f);
+            } else {
+                solve_group::<Lanes<T, 1>>((), &f);
+            }
+        }
+    }
+}
+
+/// One group's solve in the precision of its wide type.
+struct Flat<'a, T> {
+    /// The group's particles, step by step.
+    ps: &'a [u32],
+    rest: &'a [T],
+    alpha: &'a [T],
+    /// Inverse masses and flat positions of every particle.
+    w: *const T,
+    x: *mut T,
+    /// The group's multipliers (`m·lanes`) and scratch (`5·m·lanes`).
+    lambda: *mut T,
+    scratch: *mut T,
+    inv_h2: T,
+    first: bool,
+    m: usize,
+    consecutive: bool,
+}
+
 /// Particle `t` of every lane of a group: position and inverse mass.
 ///
 /// # Safety
-/// `ps[t·lanes..(t + 1)·lanes]` are particles of `x` (3 values each) and `w`.
+/// `f.ps[t·lanes..(t + 1)·lanes]` are particles of `f.x` (3 values each) and `f.w`.
 #[inline(always)]
-#[allow(clippy::needless_range_loop)] // lane l of four buffers and of the group's indices
-unsafe fn gather<W: Wide<Isa = ()>>(
-    ps: &[u32],
-    t: usize,
-    x: *const W::R,
-    w: *const W::R,
-    buf: &mut [[W::R; LANES]; 4],
-) -> ([W; 3], W) {
+unsafe fn gather<W: Wide>(isa: W::Isa, f: &Flat<W::R>, t: usize) -> ([W; 3], W) {
     let n = W::LANES;
-    for l in 0..n {
-        // SAFETY: the function's contract.
-        unsafe {
-            let p = *ps.get_unchecked(t * n + l) as usize;
-            buf[0][l] = *x.add(3 * p);
-            buf[1][l] = *x.add(3 * p + 1);
-            buf[2][l] = *x.add(3 * p + 2);
-            buf[3][l] = *w.add(p);
+    // SAFETY: the function's contract.
+    unsafe {
+        let ps = f.ps.get_unchecked(t * n..(t + 1) * n);
+        if f.consecutive {
+            let p = ps[0] as usize;
+            let x = std::slice::from_raw_parts(f.x.add(3 * p), 3 * n);
+            let w = std::slice::from_raw_parts(f.w.add(p), n);
+            (W::split3(W::load3(isa, x)), W::load(isa, w))
+        } else {
+            let c = |q: usize| W::from_fn(isa, |l| *f.x.add(3 * ps[l] as usize + q));
+            (
+                [c(0), c(1), c(2)],
+                W::from_fn(isa, |l| *f.w.add(ps[l] as usize)),
+            )
         }
     }
-    (
-        [
-            W::load((), &buf[0][..n]),
-            W::load((), &buf[1][..n]),
-            W::load((), &buf[2][..n]),
-        ],
-        W::load((), &buf[3][..n]),
-    )
 }
 
 /// Writes `v` as the positions of particle `t` of every lane.
@@ -283,25 +341,23 @@ unsafe fn gather<W: Wide<Isa = ()>>(
 /// # Safety
 /// As [`gather`], and no other task reads or writes those particles.
 #[inline(always)]
-#[allow(clippy::needless_range_loop)] // lane l of three buffers and of the group's indices
-unsafe fn scatter<W: Wide<Isa = ()>>(
-    ps: &[u32],
-    t: usize,
-    x: *mut W::R,
-    v: [W; 3],
-    buf: &mut [[W::R; LANES]; 4],
-) {
+unsafe fn scatter<W: Wide>(f: &Flat<W::R>, t: usize, v: [W; 3]) {
     let n = W::LANES;
-    v[0].store(&mut buf[0][..n]);
-    v[1].store(&mut buf[1][..n]);
-    v[2].store(&mut buf[2][..n]);
-    for l in 0..n {
-        // SAFETY: the function's contract.
-        unsafe {
-            let p = *ps.get_unchecked(t * n + l) as usize;
-            *x.add(3 * p) = buf[0][l];
-            *x.add(3 * p + 1) = buf[1][l];
-            *x.add(3 * p + 2) = buf[2][l];
+    // SAFETY: the function's contract.
+    unsafe {
+        let ps = f.ps.get_unchecked(t * n..(t + 1) * n);
+        if f.consecutive {
+            let p = ps[0] as usize;
+            W::store3(v, std::slice::from_raw_parts_mut(f.x.add(3 * p), 3 * n));
+        } else {
+            let mut buf = [W::R::lit(0.0); 3 * LANES];
+            W::store3(v, &mut buf[..3 * n]);
+            for (l, &p) in ps.iter().enumerate() {
+                let p = p as usize;
+                *f.x.add(3 * p) = buf[3 * l];
+                *f.x.add(3 * p + 1) = buf[3 * l + 1];
+                *f.x.add(3 * p + 2) = buf[3 * l + 2];
+            }
         }
     }
 }
@@ -309,39 +365,30 @@ unsafe fn scatter<W: Wide<Isa = ()>>(
 /// Solves one group's chains, `W::LANES` at once.
 ///
 /// # Safety
-/// `j.g.lanes == W::LANES`; the group's particles index `j.x` (3 values each) and `j.s.w`;
-/// its constraints index `j.lambda` and (5 values each) `j.scratch`; no other task reads or
-/// writes its particles or constraints meanwhile.
+/// The group has `W::LANES` lanes; its particles index `f.x` (3 values each) and `f.w`;
+/// `f.lambda` and `f.scratch` hold its `m·lanes` and `5·m·lanes` values; no other task
+/// reads or writes its particles or constraints meanwhile.
 #[inline(always)]
-unsafe fn solve_group<W: Wide<Isa = ()>>(j: &Job<W::R>)
-where
-    W::R: Real,
-{
+unsafe fn solve_group<W: Wide>(isa: W::Isa, f: &Flat<W::R>) {
     let n = W::LANES;
-    let g = j.g;
-    let m = g.m;
-    let zero = W::splat((), W::R::lit(0.0));
-    let one = W::splat((), W::R::lit(1.0));
-    let minus = W::splat((), W::R::lit(-1.0));
-    let inv_h2 = W::splat((), j.s.inv_h2);
-    let x = j.x.get();
-    let w = j.s.w.as_ptr();
-    let ps = &j.ch.particles[g.p..g.p + (m + 1) * n];
-    let rest = &j.ch.rest[g.k..g.k + m * n];
-    let alpha = &j.ch.alpha[g.k..g.k + m * n];
-    let mut buf = [[W::R::lit(0.0); LANES]; 4];
+    let m = f.m;
+    let splat = |r: f64| W::splat(isa, W::R::lit(r));
+    let (zero, one, minus) = (splat(0.0), splat(1.0), splat(-1.0));
+    let inv_h2 = W::splat(isa, f.inv_h2);
+    let (rest, alpha) = (f.rest, f.alpha);
+    let load = |s: &[W::R]| W::load(isa, s);
     // SAFETY (this block): the function's contract; scratch step k holds n_k (3 × lanes),
     // c′_k and d′_k, and λ step k its lanes.
     unsafe {
-        let lam = std::slice::from_raw_parts_mut(j.lambda.get().add(g.k), m * n);
-        let scr = std::slice::from_raw_parts_mut(j.scratch.get().add(5 * g.k), 5 * m * n);
-        let (mut xa, mut wa) = gather::<W>(ps, 0, x, w, &mut buf);
+        let lam = std::slice::from_raw_parts_mut(f.lambda, m * n);
+        let scr = std::slice::from_raw_parts_mut(f.scratch, 5 * m * n);
+        let (mut xa, mut wa) = gather::<W>(isa, f, 0);
         let mut n_prev = [zero; 3];
         let (mut den_prev, mut d_prev) = (one, zero);
         // Forward: n_k, row k, and the elimination: c′_{k−1} = e_k/den_{k−1},
         // den_k = A_kk − e_k·c′_{k−1}, d′_k = (r_k − e_k·d′_{k−1})/den_k.
         for k in 0..m {
-            let (xb, wb) = gather::<W>(ps, k + 1, x, w, &mut buf);
+            let (xb, wb) = gather::<W>(isa, f, k + 1);
             let d = [xb[0] - xa[0], xb[1] - xa[1], xb[2] - xa[2]];
             let len2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
             let wsum = wa + wb;
@@ -354,13 +401,9 @@ where
                 (d[1] / len).or_zero(ok_len).or_zero(ok_w),
                 (d[2] / len).or_zero(ok_len).or_zero(ok_w),
             ];
-            let at = W::load((), &alpha[k * n..]) * inv_h2;
-            let lam_k = if j.s.first {
-                zero
-            } else {
-                W::load((), &lam[k * n..])
-            };
-            let rest_k = W::load((), &rest[k * n..]);
+            let at = load(&alpha[k * n..]) * inv_h2;
+            let lam_k = if f.first { zero } else { load(&lam[k * n..]) };
+            let rest_k = load(&rest[k * n..]);
             let rhs = ((len - rest_k) * minus - at * lam_k)
                 .or_zero(ok_len)
                 .or_zero(ok_w);
@@ -388,36 +431,36 @@ where
         for k in (0..m).rev() {
             let at_k = &scr[5 * k * n..5 * (k + 1) * n];
             let c = if k + 1 < m {
-                W::load((), &at_k[3 * n..4 * n])
+                load(&at_k[3 * n..4 * n])
             } else {
                 zero
             };
-            let dl = W::load((), &at_k[4 * n..]) - c * dl_next;
+            let dl = load(&at_k[4 * n..]) - c * dl_next;
             let nk = [
-                W::load((), &at_k[..n]),
-                W::load((), &at_k[n..2 * n]),
-                W::load((), &at_k[2 * n..3 * n]),
+                load(&at_k[..n]),
+                load(&at_k[n..2 * n]),
+                load(&at_k[2 * n..3 * n]),
             ];
             let lp = &mut lam[k * n..(k + 1) * n];
-            let total = if j.s.first { dl } else { W::load((), lp) + dl };
+            let total = if f.first { dl } else { load(lp) + dl };
             total.store(lp);
-            let (xt, wt) = gather::<W>(ps, k + 1, x, w, &mut buf);
+            let (xt, wt) = gather::<W>(isa, f, k + 1);
             let moved = [
                 xt[0] + wt * (nk[0] * dl - n_next[0] * dl_next),
                 xt[1] + wt * (nk[1] * dl - n_next[1] * dl_next),
                 xt[2] + wt * (nk[2] * dl - n_next[2] * dl_next),
             ];
-            scatter::<W>(ps, k + 1, x, moved, &mut buf);
+            scatter::<W>(f, k + 1, moved);
             (dl_next, n_next) = (dl, nk);
         }
         // Particle 0: w_0·(0 − n_0·Δλ_0).
-        let (x0, w0) = gather::<W>(ps, 0, x, w, &mut buf);
+        let (x0, w0) = gather::<W>(isa, f, 0);
         let moved = [
             x0[0] + w0 * (zero - n_next[0] * dl_next),
             x0[1] + w0 * (zero - n_next[1] * dl_next),
             x0[2] + w0 * (zero - n_next[2] * dl_next),
         ];
-        scatter::<W>(ps, 0, x, moved, &mut buf);
+        scatter::<W>(f, 0, moved);
     }
 }
 

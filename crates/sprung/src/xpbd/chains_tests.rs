@@ -39,6 +39,8 @@ fn one_solve_is_the_linearised_system_and_lanes_agree() {
     let alpha = vec![0.0; model.springs.len()];
     let mut ch = Chains::build(&model, &alpha);
     assert_eq!(ch.len(), 9 * m);
+    let lanes: Vec<usize> = ch.groups.iter().map(|g| g.lanes).collect();
+    assert_eq!(lanes, [LANES, 1]);
     let mut x = x0.clone();
     let s = Solve {
         w: &model.inv_mass,
@@ -103,4 +105,79 @@ fn one_solve_is_the_linearised_system_and_lanes_agree() {
             assert_eq!([p[0], p[1]], [q[0], q[1]], "rope {c} particle {k}");
         }
     }
+}
+
+#[test]
+fn whole_register_loads_give_the_gathered_bits() {
+    // A 17 × 9 cloth: its columns lie side by side (consecutive particles at each step,
+    // loaded as whole registers: 8, 8, then one), its rows do not.
+    let mut b = ModelBuilder::new();
+    let p = SpringParams::new(1e4, 0.0);
+    b.cloth(&crate::builder::ClothDesc {
+        name: "c".into(),
+        origin: [0.0; 3],
+        u: [1.0, 0.0, 0.0],
+        v: [0.0, 0.0, 1.0],
+        width: 17,
+        height: 9,
+        spacing: 0.1,
+        particle_mass: 0.01,
+        radius: 0.0,
+        structural: p,
+        shear: None,
+        bending: None,
+        pins: vec![(0, 0), (16, 0)],
+    })
+    .unwrap();
+    let (model, state) = b.finalize::<f32>().unwrap();
+    let mut x0 = state.x.clone();
+    for (i, p) in x0.iter_mut().enumerate() {
+        p[1] += 0.02 * ((i as f32) * 0.37).sin();
+        p[2] *= 1.0 + 0.03 * ((i as f32) * 0.11).cos();
+    }
+    let alpha = vec![1e-4; model.springs.len()];
+    let whole = Chains::build(&model, &alpha);
+    let consecutive: Vec<(usize, bool)> = whole
+        .groups
+        .iter()
+        .map(|g| (g.lanes, g.consecutive))
+        .collect();
+    assert!(consecutive.contains(&(LANES, true)) && consecutive.contains(&(1, true)));
+    assert!(
+        consecutive.contains(&(LANES, false)),
+        "the rows are gathered"
+    );
+    let mut gathered = whole.clone();
+    for g in &mut gathered.groups {
+        g.consecutive = false;
+    }
+    let run = |mut ch: Chains<f32>| {
+        let mut x = x0.clone();
+        for first in [true, false] {
+            let s = Solve {
+                w: &model.inv_mass,
+                inv_h2: 1e4,
+                first,
+            };
+            solve_all(&mut ch, &mut x, s, false);
+        }
+        let bits: Vec<u32> = x
+            .iter()
+            .flat_map(|p| [0, 1, 2].map(|q| p[q].to_bits()))
+            .collect();
+        (
+            bits,
+            ch.lambda.iter().map(|l| l.to_bits()).collect::<Vec<_>>(),
+        )
+    };
+    let (a, b) = (run(whole), run(gathered));
+    assert_eq!(a.0, b.0, "positions");
+    assert_eq!(a.1, b.1, "multipliers");
+    assert_ne!(
+        a.0,
+        x0.iter()
+            .flat_map(|p| [0, 1, 2].map(|q| p[q].to_bits()))
+            .collect::<Vec<_>>(),
+        "the solve moved nothing"
+    );
 }

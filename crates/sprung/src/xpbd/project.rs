@@ -77,8 +77,10 @@ struct Flat<'a, T> {
 /// many constraints of one colour are loaded into lanes, the projection is computed with
 /// the operations of [`project_group`] in its order (−C as C·(−1), which is exact), and the
 /// lanes that the scalar loop would change are stored back, so the result is the scalar
-/// one bit for bit. Returns where the whole blocks ended; the rest goes through
-/// [`project_group`].
+/// one bit for bit. A block whose a-ends are consecutive particles and whose b-ends are too
+/// (a cloth's shear and bending springs along a row) is loaded and stored as whole
+/// registers; the others are gathered lane by lane. Returns where the whole blocks ended;
+/// the rest goes through [`project_group`].
 ///
 /// # Safety
 /// As [`project_group`], for `f`.
@@ -97,30 +99,42 @@ unsafe fn project_wide<W: Wide, const KIND: u8>(
     let splat = |r| W::splat(isa, r);
     let (zeros, at_v, minus) = (splat(zero), splat(at), splat(W::R::lit(-1.0)));
     let blocks = range.len() / n;
-    let mut buf = [[zero; MAX_LANES]; 9];
     let mut out = [zero; 3 * MAX_LANES];
     let mut idx = [[0usize; 2]; MAX_LANES];
     for blk in 0..blocks {
         let k0 = range.start + blk * n;
         // SAFETY: the caller's contract: indices in bounds, particles owned by this task,
-        // and the constraints of a block share no particle (one colour).
+        // and the constraints of a block share no particle (one colour), so a block's
+        // consecutive a-ends and b-ends are two disjoint runs of particles.
         unsafe {
-            for l in 0..n {
-                let [a, b] = *f.ends.get_unchecked(k0 + l);
-                let (a, b) = (a as usize, b as usize);
-                idx[l] = [3 * a, 3 * b];
-                buf[0][l] = *f.w.get_unchecked(a);
-                buf[1][l] = *f.w.get_unchecked(b);
-                buf[2][l] = *f.rest.get_unchecked(k0 + l);
-                for q in 0..3 {
-                    buf[3 + q][l] = *f.x.add(3 * a + q);
-                    buf[6 + q][l] = *f.x.add(3 * b + q);
+            let ends = f.ends.get_unchecked(k0..k0 + n);
+            let [a0, b0] = ends[0];
+            let run = (1..n).all(|l| ends[l] == [a0 + l as u32, b0 + l as u32]);
+            let (a0, b0) = (a0 as usize, b0 as usize);
+            let (wa, wb, pa, pb) = if run {
+                let xa = std::slice::from_raw_parts(f.x.add(3 * a0), 3 * n);
+                let xb = std::slice::from_raw_parts(f.x.add(3 * b0), 3 * n);
+                (
+                    W::load(isa, f.w.get_unchecked(a0..a0 + n)),
+                    W::load(isa, f.w.get_unchecked(b0..b0 + n)),
+                    W::split3(W::load3(isa, xa)),
+                    W::split3(W::load3(isa, xb)),
+                )
+            } else {
+                for l in 0..n {
+                    let [a, b] = ends[l];
+                    idx[l] = [a as usize, b as usize];
                 }
-            }
-            let v = |r: usize| W::load(isa, &buf[r][..n]);
-            let (wa, wb, r) = (v(0), v(1), v(2));
-            let pa = [v(3), v(4), v(5)];
-            let pb = [v(6), v(7), v(8)];
+                let x = f.x;
+                let comp = |e: usize, q: usize| W::from_fn(isa, |l| *x.add(3 * idx[l][e] + q));
+                (
+                    W::from_fn(isa, |l| *f.w.get_unchecked(idx[l][0])),
+                    W::from_fn(isa, |l| *f.w.get_unchecked(idx[l][1])),
+                    [comp(0, 0), comp(0, 1), comp(0, 2)],
+                    [comp(1, 0), comp(1, 1), comp(1, 2)],
+                )
+            };
+            let r = W::load(isa, f.rest.get_unchecked(k0..k0 + n));
             let wsum = wa + wb;
             let d = [pa[0] - pb[0], pa[1] - pb[1], pa[2] - pb[2]];
             let len2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
@@ -149,18 +163,29 @@ unsafe fn project_wide<W: Wide, const KIND: u8>(
             let (sa, sb) = (wa * s, wb * s);
             let na = [pa[0] + sa * d[0], pa[1] + sa * d[1], pa[2] + sa * d[2]];
             let nb = [pb[0] - sb * d[0], pb[1] - sb * d[1], pb[2] - sb * d[2]];
-            // The scalar loop skips a constraint whose ends are both pinned or coincide.
-            let skip: [bool; MAX_LANES] = std::array::from_fn(|l| {
-                l < n
-                    && (buf[0][l] + buf[1][l] == zero || {
-                        let dd: [W::R; 3] = std::array::from_fn(|q| buf[3 + q][l] - buf[6 + q][l]);
-                        dd[0] * dd[0] + dd[1] * dd[1] + dd[2] * dd[2] == zero
+            if run {
+                // The scalar loop skips a constraint whose ends are both pinned or
+                // coincide: those lanes keep their positions.
+                let (ok_w, ok_len) = (wsum.ne(zeros), len2.ne(zeros));
+                let keep = |new: [W; 3], old: [W; 3]| {
+                    std::array::from_fn(|q| {
+                        W::select(ok_w, W::select(ok_len, new[q], old[q]), old[q])
                     })
-            });
+                };
+                let xa = std::slice::from_raw_parts_mut(f.x.add(3 * a0), 3 * n);
+                W::store3(keep(na, pa), xa);
+                let xb = std::slice::from_raw_parts_mut(f.x.add(3 * b0), 3 * n);
+                W::store3(keep(nb, pb), xb);
+                continue;
+            }
+            // The scalar loop skips a constraint whose ends are both pinned or coincide.
+            W::store3([wsum, len2, zeros], &mut out[..3 * n]);
+            let skip: [bool; MAX_LANES] =
+                std::array::from_fn(|l| l < n && (out[3 * l] == zero || out[3 * l + 1] == zero));
             W::store3(na, &mut out[..3 * n]);
             for l in 0..n {
                 if !skip[l] {
-                    let [a, _] = idx[l];
+                    let a = 3 * idx[l][0];
                     for q in 0..3 {
                         *f.x.add(a + q) = out[3 * l + q];
                     }
@@ -169,7 +194,7 @@ unsafe fn project_wide<W: Wide, const KIND: u8>(
             W::store3(nb, &mut out[..3 * n]);
             for l in 0..n {
                 if !skip[l] {
-                    let [_, b] = idx[l];
+                    let b = 3 * idx[l][1];
                     for q in 0..3 {
                         *f.x.add(b + q) = out[3 * l + q];
                     }

@@ -5,9 +5,9 @@ use crate::builder::{ClothDesc, ModelBuilder};
 use crate::model::{Model, SpringFamily, SpringParams};
 use crate::simd::Portable;
 
-/// A 13 × 11 cloth with every family, two pins, two pinned neighbours (a constraint
-/// with both ends pinned) and two particles on top of each other (a zero-length one),
-/// its positions scrambled a little.
+/// A 13 × 11 cloth with every family, pins, pinned neighbours along a row and a column
+/// (constraints with both ends pinned) and particles on top of each other along a row and a
+/// column (zero-length ones), its positions scrambled a little.
 fn model<R: Real>() -> (Model<R>, Vec<Vec3<R>>, Vec<f64>) {
     let mut b = ModelBuilder::new();
     let p = SpringParams::new(100.0, 0.0);
@@ -24,7 +24,7 @@ fn model<R: Real>() -> (Model<R>, Vec<Vec3<R>>, Vec<f64>) {
         structural: p,
         shear: Some(p),
         bending: Some(p),
-        pins: vec![(0, 0), (1, 0), (12, 0)],
+        pins: vec![(0, 0), (1, 0), (12, 0), (3, 0), (3, 1)],
     })
     .unwrap();
     let (model, state) = b.finalize::<R>().unwrap();
@@ -41,6 +41,7 @@ fn model<R: Real>() -> (Model<R>, Vec<Vec3<R>>, Vec<f64>) {
         *p += R::lit(u * 0.03 * ((i / 3) % 3) as f64);
     }
     x[40] = x[41];
+    x[19] = x[32];
     let alpha = model
         .springs
         .family
@@ -79,9 +80,34 @@ impl<R: Real, const K: u8> crate::simd::Job for Wide1<'_, R, K> {
     }
 }
 
+/// The blocks of eight (the wide kernel's at every level but AVX-512's, in f32) whose
+/// a-ends and b-ends are runs of consecutive particles, and how many of those have a lane
+/// that the projection skips.
+fn runs<R: Real>(c: &Coloured<R>, w: &[R], x: &[Vec3<R>]) -> (usize, usize) {
+    let (mut runs, mut skipping) = (0, 0);
+    for g in &c.groups {
+        for k0 in (g.start..g.end).step_by(8).filter(|k| k + 8 <= g.end) {
+            let e = &c.ends[k0..k0 + 8];
+            if (0..8).all(|l| e[l] == [e[0][0] + l as u32, e[0][1] + l as u32]) {
+                runs += 1;
+                skipping += usize::from(e.iter().any(|&[a, b]| {
+                    let (a, b) = (a as usize, b as usize);
+                    w[a] + w[b] == R::zero() || x[a] == x[b]
+                }));
+            }
+        }
+    }
+    (runs, skipping)
+}
+
 fn same_bits<R: Real, const K: u8>(first: bool, store: bool) {
     let (model, x0, alpha) = model::<R>();
     let c = Coloured::build(model.particle_count(), &model.springs, &alpha);
+    let (whole, skipping) = runs(&c, &model.inv_mass, &x0);
+    assert!(
+        whole >= 4 && skipping >= 2,
+        "{whole} blocks of consecutive ends, {skipping} with a skipped lane"
+    );
     let xp = crate::integrators::flat::<R>(&x0).to_vec();
     let lam0: Vec<R> = (0..c.len())
         .map(|k| R::lit(1e-4 * (k % 7) as f64))
