@@ -5,7 +5,6 @@
 use super::Built;
 use super::colour::{Coloured, Group};
 use super::limits::Limits;
-use super::tethers::Tethers;
 use crate::real::Precision;
 use crate::real::{Real, Vec3};
 use crate::simd::{Simd, Wide};
@@ -398,7 +397,7 @@ impl<R: Real> crate::simd::Job for Chunk<'_, R> {
 }
 
 /// Runs `f(start, end)` over `0..len` cut into chunks of [`TASK`], in parallel when `par`.
-fn for_chunks(par: bool, len: usize, f: impl Fn(usize, usize) + Sync + Send) {
+pub(super) fn for_chunks(par: bool, len: usize, f: impl Fn(usize, usize) + Sync + Send) {
     for_chunks_of(TASK, par, len, f);
 }
 
@@ -440,7 +439,7 @@ pub(super) fn project_all<R: Real>(
     if let Some(l) = &built.limits {
         project_limits(l, xs, pass.w, par);
     }
-    project_tethers(&built.tethers, xs, par);
+    super::tethers::project(&built.tethers, xs, par);
     let c = &mut built.constraints;
     let lam = Shared(c.lambda.as_mut_ptr());
     let c = &*c;
@@ -494,36 +493,6 @@ fn project_limits<R: Real>(l: &Limits<R>, xs: Shared<R>, w: &[R], par: bool) {
             }
         });
     }
-}
-
-/// |x_i − x_pin| ≤ L for each tether: the particle moved towards the pin.
-fn project_tethers<R: Real>(t: &Tethers<R>, xs: Shared<R>, par: bool) {
-    // Chunks of particles: each particle's tethers, in order, in one task.
-    for_chunks(par, t.particles(), |s, e| {
-        let x = xs.get();
-        for k in s..e {
-            let i = t.particle[k] as usize;
-            for q in t.offsets[k] as usize..t.offsets[k + 1] as usize {
-                let p = t.pin[q] as usize;
-                // SAFETY: tether particles are distinct and free (one task each), pins are
-                // never written.
-                unsafe {
-                    let pi = x.add(3 * i);
-                    let pp = x.add(3 * p);
-                    let d = [*pi - *pp, *pi.add(1) - *pp.add(1), *pi.add(2) - *pp.add(2)];
-                    let len2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-                    let l = t.length[q];
-                    if len2 > l * l {
-                        let len = len2.sqrt();
-                        let f = (len - l) / len;
-                        *pi -= f * d[0];
-                        *pi.add(1) -= f * d[1];
-                        *pi.add(2) -= f * d[2];
-                    }
-                }
-            }
-        }
-    });
 }
 
 #[cfg(test)]

@@ -22,8 +22,10 @@
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
+use super::project::{Shared, for_chunks};
 use crate::model::Model;
-use crate::real::Real;
+use crate::real::{Precision, Real};
+use crate::simd::{Simd, Wide};
 
 /// At most this many pins: every particle is tethered to each pin it is connected to.
 /// Above it, to its nearest pin only.
@@ -286,6 +288,140 @@ impl<R: Real> Tethers<R> {
     }
 }
 
+/// |x_i − x_pin| ≤ L for each tether: the particle moved towards the pin, each particle's
+/// tethers in order. Particles side by side with as many tethers each run as one block of
+/// lanes (the same operations, so the same bits); the others one by one.
+pub(super) fn project<R: Real>(t: &Tethers<R>, xs: Shared<R>, par: bool) {
+    // Chunks of particles: each particle's tethers, in order, in one task.
+    for_chunks(par, t.particles(), |s, e| {
+        crate::simd::run(Chunk {
+            t,
+            range: s..e,
+            x: xs,
+        });
+    });
+}
+
+/// The tethers of particles `range`, at a SIMD level.
+struct Chunk<'a, R: Real> {
+    t: &'a Tethers<R>,
+    range: std::ops::Range<usize>,
+    x: Shared<R>,
+}
+
+impl<R: Real> crate::simd::Job for Chunk<'_, R> {
+    type Out = ();
+    #[inline(always)]
+    fn run<S: Simd>(self, s: S) {
+        let (t, x) = (self.t, self.x.get());
+        let mut k = self.range.start;
+        while k < self.range.end {
+            let left = self.range.end - k;
+            // SAFETY: tether particles are distinct and free (one task each), pins are never
+            // written, and both are particles of the positions (built from the model); R is
+            // the precision the casts name.
+            let did = unsafe {
+                match R::PRECISION {
+                    Precision::F32 => {
+                        let length = bytemuck::cast_slice::<R, f32>(&t.length);
+                        block::<S::F32x8>(s.f32x8(), t, length, x.cast(), k, left)
+                    }
+                    Precision::F64 => {
+                        let length = bytemuck::cast_slice::<R, f64>(&t.length);
+                        block::<S::F64>(s.f64(), t, length, x.cast(), k, left)
+                    }
+                }
+            };
+            if did == 0 {
+                // SAFETY: as above.
+                unsafe { one(t, k, x) };
+                k += 1;
+            } else {
+                k += did;
+            }
+        }
+    }
+}
+
+/// The tethers of particle `k`.
+///
+/// # Safety
+/// `x` holds the positions of every particle of the tethers, and no other task reads or
+/// writes particle `k` meanwhile.
+#[inline(always)]
+unsafe fn one<R: Real>(t: &Tethers<R>, k: usize, x: *mut R) {
+    let i = t.particle[k] as usize;
+    for q in t.offsets[k] as usize..t.offsets[k + 1] as usize {
+        let p = t.pin[q] as usize;
+        // SAFETY: the function's contract.
+        unsafe {
+            let pi = x.add(3 * i);
+            let pp = x.add(3 * p);
+            let d = [*pi - *pp, *pi.add(1) - *pp.add(1), *pi.add(2) - *pp.add(2)];
+            let len2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+            let l = t.length[q];
+            if len2 > l * l {
+                let len = len2.sqrt();
+                let f = (len - l) / len;
+                *pi -= f * d[0];
+                *pi.add(1) -= f * d[1];
+                *pi.add(2) -= f * d[2];
+            }
+        }
+    }
+}
+
+/// Particles `k..k + W::LANES` as one block of lanes, projected as [`one`] does lane by lane,
+/// if there are that many of `left`, they are consecutive and they have as many tethers
+/// each; returns how many particles it did (0 or `W::LANES`).
+///
+/// # Safety
+/// As [`one`], for each of those particles; `length` is `t.length` and `x` the positions,
+/// in `W`'s precision.
+#[inline(always)]
+unsafe fn block<W: Wide>(
+    isa: W::Isa,
+    t: &Tethers<impl Real>,
+    length: &[W::R],
+    x: *mut W::R,
+    k: usize,
+    left: usize,
+) -> usize {
+    let n = W::LANES;
+    if left < n {
+        return 0;
+    }
+    let (i0, o0) = (t.particle[k], t.offsets[k]);
+    let c = t.offsets[k + 1] - o0;
+    let fits = (1..n).all(|l| {
+        t.particle[k + l] == i0 + l as u32 && t.offsets[k + l + 1] - t.offsets[k + l] == c
+    });
+    if !fits {
+        return 0;
+    }
+    let (i0, o0, c) = (i0 as usize, o0 as usize, c as usize);
+    // SAFETY: the caller's contract: particles i0..i0 + n are this task's, the pins are
+    // particles no task writes, and tether o0 + l·c + j is lane l's j-th.
+    unsafe {
+        let own = std::slice::from_raw_parts_mut(x.add(3 * i0), 3 * n);
+        let mut pi = W::split3(W::load3(isa, own));
+        for j in 0..c {
+            let q = |l: usize| o0 + l * c + j;
+            let pin = |l: usize| 3 * *t.pin.get_unchecked(q(l)) as usize;
+            let pp: [W; 3] = std::array::from_fn(|a| W::from_fn(isa, |l| *x.add(pin(l) + a)));
+            let l = W::from_fn(isa, |l| *length.get_unchecked(q(l)));
+            let d = [pi[0] - pp[0], pi[1] - pp[1], pi[2] - pp[2]];
+            let len2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+            let far = len2.gt(l * l);
+            let len = len2.sqrt();
+            let f = (len - l) / len;
+            pi = std::array::from_fn(|a| W::select(far, pi[a] - f * d[a], pi[a]));
+        }
+        W::store3(pi, own);
+    }
+    n
+}
+
 /// The pinned particles of `model`, in index order.
 fn pinned<R: Real>(model: &Model<R>) -> Vec<u32> {
     (0..model.particle_count())
@@ -295,98 +431,5 @@ fn pinned<R: Real>(model: &Model<R>) -> Vec<u32> {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::builder::{ClothDesc, ModelBuilder};
-    use crate::model::SpringParams;
-
-    fn cloth(shear: bool, pins: Vec<(usize, usize)>) -> Model<f64> {
-        let mut b = ModelBuilder::new();
-        let p = SpringParams::new(100.0, 0.0);
-        b.cloth(&ClothDesc {
-            name: "c".into(),
-            origin: [0.0; 3],
-            u: [1.0, 0.0, 0.0],
-            v: [0.0, 0.0, 1.0],
-            width: 5,
-            height: 4,
-            spacing: 0.5,
-            particle_mass: 1.0,
-            radius: 0.0,
-            structural: p,
-            shear: shear.then_some(p),
-            bending: None,
-            pins,
-        })
-        .unwrap();
-        b.finalize::<f64>().unwrap().0
-    }
-
-    fn tethers_of(t: &Tethers<f64>, particle: u32) -> Vec<(u32, f64)> {
-        let k = t.particle.iter().position(|&p| p == particle).unwrap();
-        (t.offsets[k] as usize..t.offsets[k + 1] as usize)
-            .map(|e| (t.pin[e], t.length[e]))
-            .collect()
-    }
-
-    #[test]
-    fn without_shear_the_distance_runs_along_the_grid_to_every_pin() {
-        // No diagonal springs: the triangles have no spring across them, so the distance
-        // is the graph's (steps of 0.5 m along the grid).
-        let model = cloth(false, vec![(0, 0), (4, 0)]);
-        let t = Tethers::build(&model);
-        assert_eq!(t.pins, vec![0, 4]);
-        assert_eq!((t.particles(), t.len()), (18, 36));
-        // Particle (1, 2) = 11: 1 + 2 steps from pin 0, 3 + 2 from pin 4.
-        assert_eq!(tethers_of(&t, 11), vec![(0, 1.5), (4, 2.5)]);
-        assert!(t.pins_match(&model));
-    }
-
-    #[test]
-    fn with_shear_the_distance_is_the_straight_line_across_the_sheet() {
-        let model = cloth(true, vec![(0, 0), (4, 0)]);
-        let t = Tethers::build(&model);
-        // Particle (i, j) = 5j + i lies at (0.5 i, 0, 0.5 j): the straight-line distance,
-        // not the grid's path (for (2, 1): 0.5·(1 + √2) = 1.207 along springs, 0.5·√5 =
-        // 1.118 straight).
-        for j in 0..4usize {
-            for i in 0..5usize {
-                let p = (5 * j + i) as u32;
-                if j == 0 && (i == 0 || i == 4) {
-                    continue;
-                }
-                let got = tethers_of(&t, p);
-                let want = |pi: f64| 0.5 * ((i as f64 - pi).powi(2) + (j as f64).powi(2)).sqrt();
-                assert_eq!(got.len(), 2, "particle {p}");
-                assert_eq!((got[0].0, got[1].0), (0, 4));
-                for (k, pi) in [0.0, 4.0].into_iter().enumerate() {
-                    let w = want(pi);
-                    assert!(
-                        (got[k].1 - w).abs() < 1e-12,
-                        "particle ({i}, {j}) to pin {k}: {} != {w}",
-                        got[k].1
-                    );
-                }
-            }
-        }
-    }
-
-    #[test]
-    fn above_four_pins_each_particle_gets_its_nearest() {
-        let pins: Vec<_> = (0..5).map(|i| (i, 0)).collect();
-        let model = cloth(true, pins);
-        let t = Tethers::build(&model);
-        assert_eq!((t.particles(), t.len()), (15, 15));
-        // Particle (3, 2) = 13: straight down to pin (3, 0), 1 m.
-        assert_eq!(tethers_of(&t, 13), vec![(3, 1.0)]);
-    }
-
-    #[test]
-    fn unfolding_gives_the_planar_distance() {
-        // Source at the origin; A = (1, 0), B = (0, 1); C = (1, 1): √2.
-        let d = unfold(1.0, 1.0, 2f64.sqrt(), 1.0, 1.0).unwrap();
-        assert!((d - 2f64.sqrt()).abs() < 1e-15);
-        // The line from the source to C misses AB: no straight path across.
-        assert_eq!(unfold(1.0, 2.0, 1.0, 3.0, 2.5), None);
-    }
-}
+#[path = "tethers_tests.rs"]
+mod tests;
