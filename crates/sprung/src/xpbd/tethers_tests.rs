@@ -133,7 +133,7 @@ fn blocks_give_the_bits_of_one_by_one<R: Real>() {
     let flat = crate::integrators::flat_mut::<R>(&mut x0);
     for i in 0..flat.len() / 3 {
         let s = 1.0 + 0.4 * ((i as f64) * 0.7).sin();
-        flat[3 * i] = flat[3 * i] * R::lit(s);
+        flat[3 * i] *= R::lit(s);
         flat[3 * i + 1] = R::lit(0.005 * ((i as f64) * 1.3).cos());
     }
     let mut want = x0.clone();
