@@ -201,6 +201,11 @@ impl<R: Real> World<R> {
 
     /// Advances one fixed step.
     pub fn step(&mut self) -> Result<()> {
+        crate::parallel::in_pool(|| self.step_in_pool())
+    }
+
+    /// [`step`](Self::step), on the thread it is called from (a thread of the pool).
+    fn step_in_pool(&mut self) -> Result<()> {
         let dt = R::lit(self.dt);
         let c = self.damping.factor(self.dt);
         // (Before the rates: whether the total cached at the last step is still valid is
@@ -265,10 +270,12 @@ impl<R: Real> World<R> {
 
     /// Advances `n` fixed steps (stops at the first error).
     pub fn step_n(&mut self, n: u64) -> Result<()> {
-        for _ in 0..n {
-            self.step()?;
-        }
-        Ok(())
+        crate::parallel::in_pool(|| {
+            for _ in 0..n {
+                self.step_in_pool()?;
+            }
+            Ok(())
+        })
     }
 
     /// Runs the steps one frame of `frame_time` seconds calls for, keeping the positions

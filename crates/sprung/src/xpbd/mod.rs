@@ -38,6 +38,7 @@ mod colour;
 mod limits;
 mod project;
 mod snapshot;
+mod substep;
 mod tethers;
 
 use crate::error::{Error, Result};
@@ -49,6 +50,7 @@ use crate::state::{State, VelocityLayout};
 use colour::Coloured;
 use limits::Limits;
 use project::{Pass, project_all};
+use substep::{predict, velocities};
 use tethers::Tethers;
 
 /// The settings of the XPBD solver.
@@ -402,16 +404,7 @@ impl<R: Real> Integrator<R> for Xpbd<R> {
             let t = state.t + f64::from(s) * h.as_f64();
             sys.acceleration_without_springs(t, &state.x, &state.v, &mut self.a);
             let a = &self.a;
-            parallel::for_each3(
-                &mut state.x,
-                &mut state.v,
-                &mut self.x_prev,
-                |i, x, v, xp| {
-                    *xp = *x;
-                    *v += a[i] * h;
-                    *x += *v * h;
-                },
-            );
+            predict(&mut state.x, &mut state.v, &mut self.x_prev, a, h, par);
             let iters = self.settings.iterations;
             for it in 0..iters {
                 let pass = Pass {
@@ -440,13 +433,8 @@ impl<R: Real> Integrator<R> for Xpbd<R> {
                     chains::solve_all(ch, &mut state.x, s, par);
                 }
             }
-            // v = (x − x_prev)/h, written as the predicted velocity plus what the projection
-            // moved (x − x*, x* recomputed bit for bit as above), so that a particle no
-            // constraint moved keeps its velocity exactly.
+            velocities(&mut state.v, &state.x, &self.x_prev, h, inv_h, par);
             let (x, xp) = (&state.x, &self.x_prev);
-            parallel::for_each(&mut state.v, |i, v| {
-                *v += (x[i] - (xp[i] + *v * h)) * inv_h;
-            });
             if self.tracking {
                 let m = &model.mass;
                 work += parallel::sum(n, |i| (a[i] * m[i]).dot(x[i] - xp[i]).as_f64());
