@@ -1,9 +1,14 @@
 //! Distance constraints grouped by colour: no two constraints of a colour share a particle,
 //! so a colour's constraints can be projected at once, in any order, with the same bits.
 //!
-//! The colouring is greedy in spring order (each spring takes the smallest colour neither of
-//! its ends has yet), so it depends on the springs alone: the same model always gets the same
-//! colours. Within a colour the constraints are grouped by their compliance and damping
+//! The colouring is greedy in spring order over runs: a run is a spring and the springs
+//! after it whose ends are each one particle further on (a cloth row's shear or bending
+//! springs), of one compliance and damping, as long as its first ends and its second ends
+//! are two disjoint ranges of particles; it takes the smallest colour free at all of its
+//! particles (where that would pass greedy's bound of 2·Δ − 1 colours, its springs are
+//! coloured one by one). A colour then holds whole runs, which the projection loads and
+//! stores as whole registers. It depends on the springs alone: the same model always gets
+//! the same colours. Within a colour the constraints are grouped by their compliance and damping
 //! (spring order within a group), so that a group streams only its ends and rest lengths
 //! and its projection has no per-constraint branch on the kind of constraint; since the
 //! constraints of a colour are independent, the grouping changes no result.
@@ -58,33 +63,77 @@ impl<R: Real> Coloured<R> {
         }
         // Greedy edge colouring needs at most 2·Δ − 1 colours.
         let max_degree = degree.iter().copied().max().unwrap_or(0) as usize;
-        let words = (2 * max_degree).div_ceil(64).max(1);
+        let limit = (2 * max_degree).saturating_sub(1).max(1);
+        let words = limit.div_ceil(64);
         let mut used = vec![0u64; n * words];
         let mut by_colour: Vec<Vec<u32>> = Vec::new();
-        for s in (0..m).filter(|&s| keep(s)) {
-            let (a, b) = (sp.a[s] as usize * words, sp.b[s] as usize * words);
-            let c = (0..words)
-                .find_map(|k| {
-                    let free = !(used[a + k] | used[b + k]);
-                    (free != 0).then_some(k * 64 + free.trailing_zeros() as usize)
-                })
-                .expect("2·Δ − 1 colours suffice");
-            used[a + c / 64] |= 1 << (c % 64);
-            used[b + c / 64] |= 1 << (c % 64);
-            if by_colour.len() <= c {
-                by_colour.resize(c + 1, Vec::new());
+        let kept: Vec<u32> = (0..m).filter(|&s| keep(s)).map(|s| s as u32).collect();
+        let key = |s: u32| {
+            let s = s as usize;
+            (
+                R::lit(alpha[s]).as_f64().to_bits(),
+                sp.damping[s].as_f64().to_bits(),
+            )
+        };
+        let mut u = 0;
+        while u < kept.len() {
+            // A run: the springs after `kept[u]` whose ends are each one particle on, of one
+            // compliance and damping, while the a-ends and b-ends stay two disjoint ranges.
+            let (a0, b0) = (sp.a[kept[u] as usize], sp.b[kept[u] as usize]);
+            let mut len = 1;
+            while u + len < kept.len() && (len as u32) < a0.abs_diff(b0) {
+                let s = kept[u + len];
+                if (sp.a[s as usize], sp.b[s as usize]) != (a0 + len as u32, b0 + len as u32)
+                    || key(s) != key(kept[u])
+                {
+                    break;
+                }
+                len += 1;
             }
-            by_colour[c].push(s as u32);
+            let run = &kept[u..u + len];
+            // The smallest colour free at every particle of the run; one spring at a time
+            // where the run would need more than greedy's bound.
+            let free = |used: &[u64], run: &[u32]| {
+                (0..words).find_map(|k| {
+                    let taken = run.iter().fold(0, |acc, &s| {
+                        let (a, b) = (sp.a[s as usize] as usize, sp.b[s as usize] as usize);
+                        acc | used[a * words + k] | used[b * words + k]
+                    });
+                    let c = k * 64 + (!taken).trailing_zeros() as usize;
+                    (taken != u64::MAX && c < limit).then_some(c)
+                })
+            };
+            let one_by_one: Vec<&[u32]>;
+            let parts: &[&[u32]] = match free(&used, run) {
+                Some(_) => std::slice::from_ref(&run),
+                None => {
+                    one_by_one = run.chunks(1).collect();
+                    &one_by_one
+                }
+            };
+            for part in parts {
+                let c = free(&used, part).expect("2·Δ − 1 colours suffice for one spring");
+                for &s in *part {
+                    let (a, b) = (sp.a[s as usize] as usize, sp.b[s as usize] as usize);
+                    used[a * words + c / 64] |= 1 << (c % 64);
+                    used[b * words + c / 64] |= 1 << (c % 64);
+                }
+                if by_colour.len() <= c {
+                    by_colour.resize(c + 1, Vec::new());
+                }
+                by_colour[c].extend_from_slice(part);
+            }
+            u += len;
         }
         let alpha_r = |s: u32| R::lit(alpha[s as usize]);
         let beta = |s: u32| sp.damping[s as usize];
-        let key = |s: u32| (alpha_r(s).as_f64().to_bits(), beta(s).as_f64().to_bits());
         let mut out = Self {
             colour: vec![0],
             ..Self::default()
         };
         for mut springs in by_colour {
-            // Stable: spring order within a group.
+            // Spring order within a group (runs are coloured in spring order, so a colour
+            // holds its springs in spring order already).
             springs.sort_by_key(|&s| key(s));
             for (i, &s) in springs.iter().enumerate() {
                 let k = out.spring.len();
@@ -210,5 +259,27 @@ mod tests {
         let again = Coloured::build(model.particle_count(), sp, &alpha);
         assert_eq!(again.spring, c.spring);
         assert_eq!(again.colour, c.colour);
+        // Runs: each row's eight springs of one family and one offset between the ends
+        // (shear either way, bending along the row's neighbours two rows on, structural
+        // across) are consecutive constraints of one colour.
+        let w = 9u32;
+        let mut runs = 0;
+        for (j, (da, db)) in (0..6).flat_map(|j| [(0, w + 1), (1, w), (0, w)].map(|o| (j, o))) {
+            let (a0, b0) = (j * w + da, j * w + db);
+            let at: Vec<usize> = (0..8)
+                .map(|l| {
+                    c.ends
+                        .iter()
+                        .position(|&e| e == [a0 + l, b0 + l])
+                        .expect("a spring of the row")
+                })
+                .collect();
+            assert!(
+                at.windows(2).all(|p| p[1] == p[0] + 1),
+                "row {j}, ends {a0}-{b0}: {at:?}"
+            );
+            runs += 1;
+        }
+        assert_eq!(runs, 18);
     }
 }
