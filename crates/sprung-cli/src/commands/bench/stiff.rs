@@ -186,7 +186,7 @@ fn cloth_run<R: Real>(
         result = w.step_n(1);
         sec += t0.elapsed().as_secs_f64();
         let (m, _) = strain(&w);
-        peak = if m.is_finite() { peak.max(m) } else { f64::NAN };
+        peak = worst(peak, m);
         if result.is_err() {
             break;
         }
@@ -232,6 +232,15 @@ fn cloth_run<R: Real>(
     })
 }
 
+/// The larger of two strains, NaN once either is (`f64::max` would drop a NaN).
+fn worst(a: f64, b: f64) -> f64 {
+    if a.is_nan() || b.is_nan() {
+        f64::NAN
+    } else {
+        a.max(b)
+    }
+}
+
 /// The largest and the mean |L − ℓ|/ℓ over the structural springs.
 fn strain<R: Real>(w: &World<R>) -> (f64, f64) {
     let sp = &w.model().springs;
@@ -252,4 +261,18 @@ fn strain<R: Real>(w: &World<R>) -> (f64, f64) {
         return (f64::NAN, f64::NAN);
     }
     (max, sum / count.max(1) as f64)
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn a_non_finite_frame_stays_in_the_peak() {
+        let peak = [0.01, f64::NAN, 0.02].into_iter().fold(0.0, super::worst);
+        assert!(peak.is_nan(), "{peak}");
+        let peak = [0.01, f64::INFINITY, 0.02]
+            .into_iter()
+            .fold(0.0, super::worst);
+        assert_eq!(peak, f64::INFINITY);
+        assert_eq!([0.01, 0.03, 0.02].into_iter().fold(0.0, super::worst), 0.03);
+    }
 }
