@@ -28,8 +28,9 @@ pub fn threshold() -> usize {
 /// Runs `f` on a thread of rayon's pool, the calling thread waiting, unless it is on one
 /// already. A parallel loop started from outside the pool is sent to it and waited for (a
 /// wake-up of the waiting thread per loop); from a pool thread the loops of `f` are joined by
-/// work stealing. A step runs many loops (an XPBD substep a dozen), so it runs whole in the
-/// pool. It changes no result: which thread runs a task never does.
+/// work stealing. A step of a world large enough for parallel loops runs many of them (an
+/// XPBD substep a dozen), so it runs whole in the pool. It changes no result: which thread
+/// runs a task never does.
 pub fn in_pool<T: Send>(f: impl FnOnce() -> T + Send) -> T {
     if rayon::current_thread_index().is_some() {
         f()

@@ -201,11 +201,23 @@ impl<R: Real> World<R> {
 
     /// Advances one fixed step.
     pub fn step(&mut self) -> Result<()> {
-        crate::parallel::in_pool(|| self.step_in_pool())
+        if self.runs_in_pool() {
+            crate::parallel::in_pool(|| self.step_here())
+        } else {
+            self.step_here()
+        }
     }
 
-    /// [`step`](Self::step), on the thread it is called from (a thread of the pool).
-    fn step_in_pool(&mut self) -> Result<()> {
+    /// Whether a step runs whole on a thread of the pool: when its particle loops run in
+    /// parallel (a world of [`parallel::threshold`](crate::parallel::threshold) particles or
+    /// more). A smaller world steps on the calling thread, where sending each step to the
+    /// pool would cost more than the step.
+    fn runs_in_pool(&self) -> bool {
+        self.state.len() >= crate::parallel::threshold()
+    }
+
+    /// [`step`](Self::step), on the thread it is called from.
+    fn step_here(&mut self) -> Result<()> {
         let dt = R::lit(self.dt);
         let c = self.damping.factor(self.dt);
         // (Before the rates: whether the total cached at the last step is still valid is
@@ -270,12 +282,12 @@ impl<R: Real> World<R> {
 
     /// Advances `n` fixed steps (stops at the first error).
     pub fn step_n(&mut self, n: u64) -> Result<()> {
-        crate::parallel::in_pool(|| {
-            for _ in 0..n {
-                self.step_in_pool()?;
-            }
-            Ok(())
-        })
+        let steps = |w: &mut Self| (0..n).try_for_each(|_| w.step_here());
+        if self.runs_in_pool() {
+            crate::parallel::in_pool(|| steps(self))
+        } else {
+            steps(self)
+        }
     }
 
     /// Runs the steps one frame of `frame_time` seconds calls for, keeping the positions

@@ -88,3 +88,52 @@ fn one_and_two_threads_give_bit_identical_results_f32() {
     let two = in_pool(2, || run::<f32>(IntegratorKind::SymplecticEuler));
     assert!(one == two, "f32: 1 vs 2 threads differ");
 }
+
+/// A force that records the pool thread each of its evaluations ran on (`None`: a thread
+/// outside rayon's pool), and adds nothing.
+struct WhereItRuns(std::sync::Arc<std::sync::Mutex<Vec<Option<usize>>>>);
+
+impl sprung::forces::Force<f64> for WhereItRuns {
+    fn name(&self) -> &str {
+        "where-it-runs"
+    }
+    fn accumulate(
+        &mut self,
+        _ctx: &sprung::forces::ForceContext<f64>,
+        _f: &mut [sprung::Vec3<f64>],
+    ) {
+        self.0.lock().unwrap().push(rayon::current_thread_index());
+    }
+    fn as_any(&self) -> &dyn std::any::Any {
+        self
+    }
+}
+
+/// The thread each of `steps` steps of a `side` × `side` cloth evaluated its forces on.
+fn threads_of_steps(side: usize, steps: u64) -> Vec<Option<usize>> {
+    let mut w = cloth::<f64>(
+        side,
+        side,
+        vec![(0, 0)],
+        IntegratorKind::SymplecticEuler,
+        1e-3,
+    );
+    let seen = std::sync::Arc::new(std::sync::Mutex::new(Vec::new()));
+    w.add_force(Box::new(WhereItRuns(seen.clone())));
+    w.step_n(steps).unwrap();
+    w.step().unwrap();
+    let seen = seen.lock().unwrap().clone();
+    assert_eq!(seen.len() as u64, steps + 1, "one evaluation per step");
+    seen
+}
+
+#[test]
+fn a_large_world_steps_on_a_pool_thread_and_a_small_one_where_it_is_called() {
+    // Above the threshold a step runs whole on a thread of the pool (its parallel loops are
+    // then joined by work stealing); below it on the calling thread, which is none of the
+    // pool's, with no hand-over per step.
+    assert!(rayon::current_thread_index().is_none());
+    assert!(threads_of_steps(SIDE, 3).iter().all(Option::is_some));
+    assert!(8 * 8 < PARALLEL_THRESHOLD);
+    assert!(threads_of_steps(8, 3).iter().all(Option::is_none));
+}
