@@ -132,8 +132,9 @@ fn a_large_world_steps_on_a_pool_thread_and_a_small_one_where_it_is_called() {
     // Above the threshold a step runs whole on a thread of the pool (its parallel loops are
     // then joined by work stealing); below it on the calling thread, which is none of the
     // pool's, with no hand-over per step.
+    let threshold = sprung::parallel::threshold();
     assert!(rayon::current_thread_index().is_none());
+    assert!(SIDE * SIDE >= threshold && 8 * 8 < threshold);
     assert!(threads_of_steps(SIDE, 3).iter().all(Option::is_some));
-    assert!(8 * 8 < PARALLEL_THRESHOLD);
     assert!(threads_of_steps(8, 3).iter().all(Option::is_none));
 }
