@@ -536,6 +536,10 @@ def write_png(path: Path, rows: list[dict], machine: str, frames: int) -> str | 
     ax_s.axhline(limit, color="0.4", linewidth=0.8, linestyle=":")
     ax_s.text(0.01, limit, f" {limit:.0%}: blew up above", transform=ax_s.get_yaxis_transform(),
               va="bottom", fontsize=8, color="0.3")
+    fps = float(CFG.get("fps", 60)) if CFG else 60.0
+    ax_t.axhline(1e3 / fps, color="0.4", linewidth=0.8, linestyle=":")
+    ax_t.text(0.01, 1e3 / fps, f" {1e3 / fps:.1f} ms: one frame at {fps:g} Hz",
+              transform=ax_t.get_yaxis_transform(), va="bottom", fontsize=8, color="0.3")
     ax_t.set_yscale("log")
     ax_t.set_ylabel("ms per frame (all substeps; x: the run blew up)")
     ax_t.set_title("time per frame")
