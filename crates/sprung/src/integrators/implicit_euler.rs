@@ -216,35 +216,6 @@ impl Work {
         scratch(&mut self.s, ns);
         scratch(&mut self.t, ns);
     }
-
-    /// `q = A·p` with A = μ·M + Σ_s S_s ⊗ [[1, −1], [−1, 1]], rows and columns of the
-    /// filtered particles dropped (their `p` is zero, their `q` set to zero).
-    fn product<R: Real>(&mut self, model: &Model<R>) {
-        let sp = &model.springs;
-        let (s, p) = (&self.s, &self.p);
-        // S_s·(p_b − p_a) is the force-like term on the a end (and minus it on b); A·p has
-        // S_s·(p_a − p_b) on a, so the gather subtracts.
-        parallel::for_each(&mut self.t, |k, tk| {
-            *tk = s[k] * (p[sp.a[k] as usize] - p[sp.b[k] as usize]);
-        });
-        gather(model, &self.t, &mut self.q);
-        let w = &model.inv_mass;
-        let m = &model.mass;
-        let mass_scale = self.mass_scale;
-        parallel::for_each(&mut self.q, |i, qi| {
-            *qi = if w[i] == R::zero() {
-                DVec3::ZERO
-            } else {
-                *qi + p[i] * (m[i].as_f64() * mass_scale)
-            };
-        });
-    }
-
-    /// `z = P⁻¹·r`.
-    fn precondition(&mut self) {
-        let (pinv, r) = (&self.pinv, &self.r);
-        parallel::for_each(&mut self.z, |i, zi| *zi = pinv[i] * r[i]);
-    }
 }
 
 impl<R: Real> Integrator<R> for ImplicitEuler<R> {
@@ -386,55 +357,71 @@ impl Work {
         model: &Model<R>,
         settings: SolverSettings,
     ) -> SolverReport {
-        let w = self;
-        let SolverSettings {
-            tolerance,
-            max_iterations,
-        } = settings;
-        w.dv.fill(DVec3::ZERO);
-        w.r.copy_from_slice(&w.b);
-        let b_norm = dot(&w.b, &w.b).sqrt();
-        if b_norm == 0.0 {
-            return SolverReport {
-                iterations: 0,
-                residual: 0.0,
-                converged: true,
-            };
-        }
-        w.precondition();
-        w.p.copy_from_slice(&w.z);
-        let mut rz = dot(&w.r, &w.z);
-        let mut residual = 1.0;
-        let mut iterations = 0;
-        while iterations < max_iterations {
-            w.product(model);
-            let pq = dot(&w.p, &w.q);
-            // A zero (or, by rounding, negative) curvature: nothing more to gain.
-            if pq.is_nan() || pq <= 0.0 {
-                break;
-            }
-            let alpha = rz / pq;
-            let (p, q) = (&w.p, &w.q);
-            parallel::for_each2(&mut w.dv, &mut w.r, |i, xi, ri| {
-                *xi += p[i] * alpha;
-                *ri -= q[i] * alpha;
-            });
-            iterations += 1;
-            residual = dot(&w.r, &w.r).sqrt() / b_norm;
-            if residual <= tolerance {
-                break;
-            }
-            w.precondition();
-            let rz_new = dot(&w.r, &w.z);
-            let beta = rz_new / rz;
-            rz = rz_new;
-            let z = &w.z;
-            parallel::for_each(&mut w.p, |i, pi| *pi = z[i] + *pi * beta);
-        }
+        let Work {
+            s,
+            t,
+            pinv,
+            b,
+            dv,
+            r,
+            z,
+            p,
+            q,
+            mass_scale,
+        } = self;
+        r.copy_from_slice(b);
+        let mut op = Blocks {
+            model,
+            s,
+            t,
+            pinv,
+            mass_scale: *mass_scale,
+        };
+        let v = super::cg::Vectors { x: dv, r, z, p, q };
+        let out = super::cg::solve(&mut op, v, settings.tolerance, settings.max_iterations);
         SolverReport {
-            iterations,
-            residual,
-            converged: residual <= tolerance,
+            iterations: out.iterations,
+            residual: out.residual,
+            converged: out.residual <= settings.tolerance,
         }
+    }
+}
+
+/// A = μ·M + Σ_s S_s ⊗ [[1, −1], [−1, 1]], rows and columns of the filtered particles
+/// dropped (their `p` is zero, their `q` set to zero), with the block-Jacobi preconditioner.
+struct Blocks<'a, R: Real> {
+    model: &'a Model<R>,
+    s: &'a [DMat3],
+    t: &'a mut [DVec3],
+    pinv: &'a [DMat3],
+    mass_scale: f64,
+}
+
+impl<R: Real> super::cg::Operator for Blocks<'_, R> {
+    fn product(&mut self, p: &[DVec3], q: &mut [DVec3]) {
+        let model = self.model;
+        let sp = &model.springs;
+        let s = self.s;
+        // S_s·(p_b − p_a) is the force-like term on the a end (and minus it on b); A·p has
+        // S_s·(p_a − p_b) on a, so the gather subtracts.
+        parallel::for_each(self.t, |k, tk| {
+            *tk = s[k] * (p[sp.a[k] as usize] - p[sp.b[k] as usize]);
+        });
+        gather(model, self.t, q);
+        let w = &model.inv_mass;
+        let m = &model.mass;
+        let mass_scale = self.mass_scale;
+        parallel::for_each(q, |i, qi| {
+            *qi = if w[i] == R::zero() {
+                DVec3::ZERO
+            } else {
+                *qi + p[i] * (m[i].as_f64() * mass_scale)
+            };
+        });
+    }
+
+    fn precondition(&self, r: &[DVec3], z: &mut [DVec3]) {
+        let pinv = self.pinv;
+        parallel::for_each(z, |i, zi| *zi = pinv[i] * r[i]);
     }
 }

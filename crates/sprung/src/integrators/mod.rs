@@ -7,6 +7,7 @@
 //! and output are the same whatever the integrator.
 
 mod boris;
+pub(crate) mod cg;
 mod euler;
 mod implicit_euler;
 mod kept;
@@ -21,7 +22,7 @@ pub use boris::Boris;
 pub use euler::{Euler, EulerMethod, SymplecticEuler};
 pub use implicit_euler::{ImplicitEuler, SolverReport, SolverSettings};
 // The spring blocks and the conjugate-gradient solve, shared with the static solver.
-pub(crate) use implicit_euler::{Work as PcgWork, dot, gather, spring_stiffness};
+pub(crate) use implicit_euler::{Work as PcgWork, gather, spring_stiffness};
 pub use leapfrog::Leapfrog;
 pub use reversible_leapfrog::{GRID_BITS, ReversibleLeapfrog, check_reversible, grid_spacing};
 pub use rk4::Rk4;

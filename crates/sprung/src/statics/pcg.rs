@@ -5,7 +5,7 @@
 
 use glam::{DMat3, DVec3};
 
-use crate::integrators::{PcgWork, SolverReport, dot, gather};
+use crate::integrators::{PcgWork, SolverReport, gather};
 use crate::model::Model;
 use crate::parallel;
 use crate::real::Real;
@@ -63,20 +63,6 @@ impl Filtered {
         self.pinv[i] * v
     }
 
-    /// `q = P·(μ·M + Σ K)·p`.
-    fn product<R: Real>(&mut self, model: &Model<R>, work: &PcgWork) {
-        let sp = &model.springs;
-        let (s, p) = (&work.s, &self.p);
-        parallel::for_each(&mut self.t, |k, tk| {
-            *tk = s[k] * (p[sp.a[k] as usize] - p[sp.b[k] as usize]);
-        });
-        gather(model, &self.t, &mut self.q);
-        let (m, mu, filter) = (&model.mass, work.mass_scale, &self.filter);
-        parallel::for_each(&mut self.q, |i, qi| {
-            *qi = filter[i] * (*qi + p[i] * (m[i].as_f64() * mu));
-        });
-    }
-
     /// Solves P·A·P·Δx = P·b from Δx = 0 until ‖r‖ ≤ `eta`·‖P·b‖ or `cap` iterations, or
     /// until the curvature of a direction is not positive (then not converged).
     pub(super) fn solve<R: Real>(
@@ -87,56 +73,63 @@ impl Filtered {
         eta: f64,
         cap: u32,
     ) -> SolverReport {
-        self.dx.fill(DVec3::ZERO);
-        let filter = &self.filter;
-        parallel::for_each(&mut self.r, |i, ri| *ri = filter[i] * b[i]);
-        let b_norm = dot(&self.r, &self.r).sqrt();
-        if b_norm == 0.0 {
-            return SolverReport {
-                iterations: 0,
-                residual: 0.0,
-                converged: true,
-            };
-        }
-        self.apply();
-        self.p.copy_from_slice(&self.z);
-        let mut rz = dot(&self.r, &self.z);
-        let (mut residual, mut iterations, mut curved) = (1.0, 0, true);
-        while iterations < cap {
-            self.product(model, work);
-            let pq = dot(&self.p, &self.q);
-            if pq.is_nan() || pq <= 0.0 {
-                curved = false;
-                break;
-            }
-            let alpha = rz / pq;
-            let (p, q) = (&self.p, &self.q);
-            parallel::for_each2(&mut self.dx, &mut self.r, |i, xi, ri| {
-                *xi += p[i] * alpha;
-                *ri -= q[i] * alpha;
-            });
-            iterations += 1;
-            residual = dot(&self.r, &self.r).sqrt() / b_norm;
-            if residual <= eta {
-                break;
-            }
-            self.apply();
-            let rz_new = dot(&self.r, &self.z);
-            let beta = rz_new / rz;
-            rz = rz_new;
-            let z = &self.z;
-            parallel::for_each(&mut self.p, |i, pi| *pi = z[i] + *pi * beta);
-        }
+        let Filtered {
+            filter,
+            pinv,
+            dx,
+            r,
+            z,
+            p,
+            q,
+            t,
+        } = self;
+        let filter = &*filter;
+        parallel::for_each(r, |i, ri| *ri = filter[i] * b[i]);
+        let mut op = Projected {
+            model,
+            work,
+            filter,
+            pinv,
+            t,
+        };
+        let v = crate::integrators::cg::Vectors { x: dx, r, z, p, q };
+        let out = crate::integrators::cg::solve(&mut op, v, eta, cap);
         SolverReport {
-            iterations,
-            residual,
-            converged: curved && residual <= eta,
+            iterations: out.iterations,
+            residual: out.residual,
+            converged: out.curved && out.residual <= eta,
         }
+    }
+}
+
+/// P·(μ·M + Σ K)·P in the range of P, with the preconditioner P·D⁻¹·P.
+struct Projected<'a, R: Real> {
+    model: &'a Model<R>,
+    work: &'a PcgWork,
+    filter: &'a [DMat3],
+    pinv: &'a [DMat3],
+    t: &'a mut [DVec3],
+}
+
+impl<R: Real> crate::integrators::cg::Operator for Projected<'_, R> {
+    /// `q = P·(μ·M + Σ K)·p`.
+    fn product(&mut self, p: &[DVec3], q: &mut [DVec3]) {
+        let model = self.model;
+        let sp = &model.springs;
+        let s = &self.work.s;
+        parallel::for_each(self.t, |k, tk| {
+            *tk = s[k] * (p[sp.a[k] as usize] - p[sp.b[k] as usize]);
+        });
+        gather(model, self.t, q);
+        let (m, mu, filter) = (&model.mass, self.work.mass_scale, self.filter);
+        parallel::for_each(q, |i, qi| {
+            *qi = filter[i] * (*qi + p[i] * (m[i].as_f64() * mu));
+        });
     }
 
     /// `z = P·D⁻¹·P·r`.
-    fn apply(&mut self) {
-        let (pinv, r) = (&self.pinv, &self.r);
-        parallel::for_each(&mut self.z, |i, zi| *zi = pinv[i] * r[i]);
+    fn precondition(&self, r: &[DVec3], z: &mut [DVec3]) {
+        let pinv = self.pinv;
+        parallel::for_each(z, |i, zi| *zi = pinv[i] * r[i]);
     }
 }
