@@ -5,7 +5,15 @@ use crate::builder::{ClothDesc, ModelBuilder};
 use crate::model::SpringParams;
 use crate::real::Vector3;
 
-fn cloth(shear: bool, pins: Vec<(usize, usize)>) -> Model<f64> {
+/// A flat `width` × `height` sheet `spacing` apart, 1 kg per particle, structural springs
+/// and (with `shear`) shear ones, pinned at `pins`.
+fn sheet<R: Real>(
+    width: usize,
+    height: usize,
+    spacing: f64,
+    shear: bool,
+    pins: Vec<(usize, usize)>,
+) -> (Model<R>, crate::state::State<R>) {
     let mut b = ModelBuilder::new();
     let p = SpringParams::new(100.0, 0.0);
     b.cloth(&ClothDesc {
@@ -13,9 +21,9 @@ fn cloth(shear: bool, pins: Vec<(usize, usize)>) -> Model<f64> {
         origin: [0.0; 3],
         u: [1.0, 0.0, 0.0],
         v: [0.0, 0.0, 1.0],
-        width: 5,
-        height: 4,
-        spacing: 0.5,
+        width,
+        height,
+        spacing,
         particle_mass: 1.0,
         radius: 0.0,
         structural: p,
@@ -24,7 +32,11 @@ fn cloth(shear: bool, pins: Vec<(usize, usize)>) -> Model<f64> {
         pins,
     })
     .unwrap();
-    b.finalize::<f64>().unwrap().0
+    b.finalize::<R>().unwrap()
+}
+
+fn cloth(shear: bool, pins: Vec<(usize, usize)>) -> Model<f64> {
+    sheet(5, 4, 0.5, shear, pins).0
 }
 
 fn tethers_of(t: &Tethers<f64>, particle: u32) -> Vec<(u32, f64)> {
@@ -107,25 +119,7 @@ fn one_by_one<R: Real>(t: &Tethers<R>, x: &mut [crate::real::Vec3<R>]) {
 fn blocks_give_the_bits_of_one_by_one<R: Real>() {
     // 21 × 6 with three pins: every free particle has three tethers, in runs of
     // consecutive particles broken by the pins.
-    let mut b = ModelBuilder::new();
-    let p = SpringParams::new(100.0, 0.0);
-    b.cloth(&ClothDesc {
-        name: "c".into(),
-        origin: [0.0; 3],
-        u: [1.0, 0.0, 0.0],
-        v: [0.0, 0.0, 1.0],
-        width: 21,
-        height: 6,
-        spacing: 0.1,
-        particle_mass: 1.0,
-        radius: 0.0,
-        structural: p,
-        shear: Some(p),
-        bending: None,
-        pins: vec![(0, 0), (20, 0), (9, 3)],
-    })
-    .unwrap();
-    let (model, state) = b.finalize::<R>().unwrap();
+    let (model, state) = sheet::<R>(21, 6, 0.1, true, vec![(0, 0), (20, 0), (9, 3)]);
     let t = Tethers::build(&model);
     assert_eq!(t.len(), 3 * t.particles());
     // Stretched unevenly, so that some tethers are slack and some taut.
